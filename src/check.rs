@@ -1,0 +1,55 @@
+//! `spheroflow check`: the resolved scenario, the systems of the step in order, derived numbers.
+
+use crate::simulation::Simulation;
+use crate::validate::RunPlan;
+use spheroflow_systems::schedule::Phase;
+use std::fmt::Write as _;
+
+/// The report `spheroflow check` prints for a plan whose simulation has been built.
+pub fn report(sim: &Simulation) -> String {
+    let plan: &RunPlan = &sim.plan;
+    let mut s = String::new();
+    let _ = writeln!(s, "# scenario {} (resolved, defaults filled in)", plan.file.display());
+    s.push_str(&ron::ser::to_string_pretty(&plan.scenario, ron::ser::PrettyConfig::default()).unwrap_or_default());
+    s.push_str("\n\n# step schedule (systems in the order they run)\n");
+    let order = sim.system_order();
+    for phase in Phase::ORDER {
+        let in_phase: Vec<&String> = sim.catalog.entries.iter().filter(|(p, _)| *p == phase).map(|(_, n)| n).collect();
+        let _ = writeln!(s, "{phase:?}:");
+        if in_phase.is_empty() {
+            s.push_str("    (no system: off)\n");
+        }
+        for name in order.iter().filter(|n| in_phase.contains(n)) {
+            let _ = writeln!(s, "    {name}");
+        }
+    }
+    let shape = &plan.shape;
+    let law = &plan.laws.particle;
+    s.push_str("\n# derived numbers\n");
+    let _ = writeln!(
+        s,
+        "particle length L            {:.6e} m (aspect ratio {:.3})",
+        shape.length(),
+        shape.aspect_ratio()
+    );
+    let _ = writeln!(s, "particle volume V            {:.6e} m³", shape.volume());
+    let _ = writeln!(s, "particle mass m              {:.6e} kg", plan.mass.mass);
+    let _ = writeln!(
+        s,
+        "inertia I_t, I_a             {:.6e}, {:.6e} kg m²",
+        plan.mass.transverse, plan.mass.axial
+    );
+    let _ = writeln!(s, "volume-equivalent d_v        {:.6e} m", shape.volume_equivalent_diameter());
+    let _ = writeln!(s, "sphericity Φ                 {:.6}", shape.sphericity());
+    let _ = writeln!(
+        s,
+        "damping ratio ζ (particle)   {:.6} (e = {})",
+        law.damping_ratio, plan.scenario.contact.restitution
+    );
+    let _ = writeln!(s, "tangential stiffness k_t     {:.6e} N/m", law.tangential_stiffness);
+    let _ = writeln!(s, "collision time (particle)    {:.6e} s", plan.collision_time());
+    let _ = writeln!(s, "collision time (wall)        {:.6e} s", plan.wall_collision_time());
+    let _ = writeln!(s, "DEM steps per collision      {:.2}", plan.steps_per_collision());
+    let _ = writeln!(s, "DEM steps to end_time        {}", plan.steps);
+    s
+}

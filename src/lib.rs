@@ -1,0 +1,16 @@
+//! spheroflow: CFD-DEM of spherocylinders in gas-fluidised beds. This crate is the application
+//! around the model in `spheroflow-systems`: scenario files to a world and a step schedule, the
+//! run loop, outputs and checkpoints, and the command line.
+
+pub mod atomic;
+pub mod check;
+pub mod checkpoint;
+pub mod error;
+pub mod insertion;
+pub mod parse;
+pub mod run;
+pub mod run_log;
+pub mod scenario;
+pub mod simulation;
+pub mod validate;
+pub mod vtk;

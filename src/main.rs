@@ -1,0 +1,83 @@
+//! The `spheroflow` command line.
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use spheroflow::parse::read_scenario;
+use spheroflow::simulation::Simulation;
+use spheroflow::validate::{RunPlan, validate};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// CFD-DEM simulator for spherocylinders in gas-fluidised beds.
+#[derive(Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check a scenario: print it resolved, the step's systems in order, and derived numbers.
+    Check {
+        /// Scenario file (RON).
+        scenario: PathBuf,
+    },
+    /// Run a scenario.
+    Run {
+        /// Scenario file (RON).
+        scenario: PathBuf,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+fn plan(path: &Path) -> Result<RunPlan> {
+    Ok(validate(read_scenario(path)?, path)?)
+}
+
+fn threads(requested: Option<usize>) -> Result<usize> {
+    match requested {
+        Some(0) => anyhow::bail!("--threads = 0: at least one thread is needed"),
+        Some(n) => Ok(n),
+        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Check { scenario } => plan(&scenario).and_then(|plan| {
+            let sim = Simulation::with_particles(plan, &[], 1)?;
+            print!("{}", spheroflow::check::report(&sim));
+            Ok(())
+        }),
+        Command::Run { scenario, out, threads: t } => plan(&scenario).and_then(|plan| {
+            let out = out.unwrap_or_else(|| spheroflow::run::default_output(&scenario));
+            let summary = spheroflow::run::run(plan, &out, threads(t)?, std::io::stderr().is_terminal())?;
+            println!(
+                "ran {} steps to t = {:.6} s in {:.1} s ({:.3e} particle-steps/s){}; output in {}",
+                summary.steps,
+                summary.time,
+                summary.wall_seconds,
+                summary.throughput,
+                if summary.came_to_rest { ", bed at rest" } else { "" },
+                out.display()
+            );
+            println!("final state hash {:016x}", summary.state_hash);
+            Ok(())
+        }),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

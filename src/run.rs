@@ -1,0 +1,142 @@
+//! The run loop: step the simulation to its end time, with a progress bar, the energy log, VTK
+//! frames at their interval and a final checkpoint. Every file is whole at every moment, so a
+//! run that stops midway keeps what it wrote.
+
+use crate::atomic::write_atomic;
+use crate::run_log::{LogLine, RunLog};
+use crate::simulation::Simulation;
+use crate::validate::RunPlan;
+use crate::vtk::{Collection, particles_vtp};
+use anyhow::{Context, Result, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use spheroflow_systems::contact::ContactResults;
+use spheroflow_systems::neighbours::NeighbourList;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Name of the checkpoint a run leaves in its output folder.
+pub const FINAL_CHECKPOINT: &str = "final.ckpt";
+
+/// How a run went.
+#[derive(Clone, Debug)]
+pub struct RunSummary {
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated time reached (s).
+    pub time: f64,
+    /// Wall time (s).
+    pub wall_seconds: f64,
+    /// Particle-steps per second of wall time.
+    pub throughput: f64,
+    /// Hash of the final state (see [`Simulation::state_hash`]).
+    pub state_hash: u64,
+    /// The run ended early because the bed came to rest.
+    pub came_to_rest: bool,
+}
+
+/// Steps in an interval of simulated time (at least 1).
+fn steps_in(interval: f64, dt: f64) -> u64 {
+    ((interval / dt).round() as u64).max(1)
+}
+
+fn log_line(sim: &mut Simulation) -> LogLine {
+    let energy = sim.energy();
+    let results = sim.world.resource::<ContactResults>();
+    let (contacts_particle, contacts_wall) = results.contact_count();
+    let max_overlap = results.max_overlap();
+    LogLine {
+        step: sim.step_count(),
+        time: sim.time(),
+        energy,
+        contacts_particle,
+        contacts_wall,
+        max_overlap_over_width: max_overlap / sim.plan.shape.width(),
+        neighbour_builds: sim.world.resource::<NeighbourList>().builds,
+    }
+}
+
+/// Run `plan` into `out` on `threads` threads; `progress` shows a bar on the terminal.
+pub fn run(plan: RunPlan, out: &Path, threads: usize, progress: bool) -> Result<RunSummary> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))?;
+    let resolved = ron::ser::to_string_pretty(&plan.scenario, ron::ser::PrettyConfig::default()).context("cannot encode the scenario")?;
+    write_atomic(&out.join("scenario.ron"), resolved.as_bytes()).with_context(|| format!("cannot write into {}", out.display()))?;
+
+    let steps = plan.steps;
+    let dt = plan.scenario.time_step;
+    let log_every = steps_in(plan.scenario.output.log_interval, dt);
+    let vtk_every = plan.scenario.output.vtk_interval.map(|i| steps_in(i, dt));
+    let rest_speed = plan.scenario.stop_when_at_rest;
+    let mut sim = Simulation::new(plan, threads)?;
+    let n = sim.particle_count() as u64;
+    let mut log = RunLog::create(&out.join("log.csv")).context("cannot create log.csv")?;
+    let mut frames = Collection::new(out.join("particles.pvd"));
+    let write_frame = |sim: &mut Simulation, frames: &mut Collection| -> Result<()> {
+        let name = format!("particles_{:08}.vtp", sim.step_count());
+        frames
+            .add(sim.time(), &name, &particles_vtp(&sim.snapshot()))
+            .with_context(|| format!("cannot write {name}"))
+    };
+    if vtk_every.is_some() {
+        write_frame(&mut sim, &mut frames)?;
+    }
+
+    let bar = if progress { ProgressBar::new(steps) } else { ProgressBar::hidden() };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {percent:>3}% t = {msg} | elapsed {elapsed_precise} | ETA {eta_precise}")
+            .expect("valid template"),
+    );
+    let start = Instant::now();
+    let mut came_to_rest = false;
+    let start_step = sim.step_count();
+    for k in 1..=steps {
+        sim.step();
+        if k % log_every == 0 || k == steps {
+            let line = log_line(&mut sim);
+            log.write(&line).context("cannot write log.csv")?;
+            if !(line.energy.kinetic().is_finite() && line.energy.potential.is_finite()) {
+                let path = out.join("failed.ckpt");
+                sim.checkpoint().write(&path)?;
+                bail!(
+                    "the state became non-finite at step {} (t = {:.6} s); last state written to {}",
+                    line.step,
+                    line.time,
+                    path.display()
+                );
+            }
+            let elapsed = start.elapsed().as_secs_f64();
+            bar.set_position(k);
+            bar.set_message(format!(
+                "{:.4} s of {:.4} s | {:.3e} particle-steps/s",
+                sim.time(),
+                steps as f64 * dt,
+                (k * n) as f64 / elapsed
+            ));
+            if rest_speed.is_some_and(|v| line.energy.max_speed < v) {
+                came_to_rest = true;
+            }
+        }
+        if vtk_every.is_some_and(|e| k % e == 0) || (vtk_every.is_some() && came_to_rest) {
+            write_frame(&mut sim, &mut frames)?;
+        }
+        if came_to_rest {
+            break;
+        }
+    }
+    bar.finish_and_clear();
+    let wall_seconds = start.elapsed().as_secs_f64();
+    let taken = sim.step_count() - start_step;
+    sim.checkpoint().write(&out.join(FINAL_CHECKPOINT))?;
+    Ok(RunSummary {
+        steps: taken,
+        time: sim.time(),
+        wall_seconds,
+        throughput: (taken * n) as f64 / wall_seconds,
+        state_hash: sim.state_hash(),
+        came_to_rest,
+    })
+}
+
+/// The default output folder of a scenario: `out/<file stem>`.
+pub fn default_output(scenario: &Path) -> PathBuf {
+    Path::new("out").join(scenario.file_stem().unwrap_or_default())
+}

@@ -1,0 +1,194 @@
+//! Scenario files: one RON file describes a whole run. The field reference is in
+//! `scenarios/README.md`; every field is checked by [`crate::validate`] before a run starts.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use spheroflow_systems::contact_law::{NormalDamping, RollingModel};
+use std::path::PathBuf;
+
+/// A whole run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// The reactor box.
+    pub domain: DomainSpec,
+    /// The particles: shape, material and how they are created.
+    pub particles: ParticleSpec,
+    /// Particle–particle contact parameters.
+    pub contact: ContactSpec,
+    /// Particle–wall contact parameters (the walls' material).
+    pub wall_contact: ContactSpec,
+    /// Rolling-friction model for both laws.
+    #[serde(default)]
+    pub rolling: RollingModel,
+    /// How the normal dashpot follows from the restitution.
+    #[serde(default)]
+    pub normal_damping: NormalDamping,
+    /// Gravitational acceleration (m/s²).
+    #[serde(default = "default_gravity")]
+    pub gravity: DVec3,
+    /// DEM time step (s).
+    pub time_step: f64,
+    /// Simulated time at which the run ends (s).
+    pub end_time: f64,
+    /// Neighbour-list skin (m).
+    #[serde(default = "default_skin")]
+    pub neighbour_skin: f64,
+    /// End the run early once every particle is slower than this (m/s), checked at log times.
+    #[serde(default)]
+    pub stop_when_at_rest: Option<f64>,
+    /// What is written, and how often.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+fn default_gravity() -> DVec3 {
+    DVec3::new(0.0, 0.0, -9.81)
+}
+
+fn default_skin() -> f64 {
+    5e-4
+}
+
+/// The box `[0, size]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    /// Edge lengths (m).
+    pub size: DVec3,
+}
+
+/// A particle shape.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum ShapeSpec {
+    /// Spherocylinder of total length `length` (L = l + 2R) and width `diameter` (2R), metres.
+    /// `length == diameter` is a sphere.
+    Spherocylinder {
+        /// Total length L (m).
+        length: f64,
+        /// Width 2R (m).
+        diameter: f64,
+    },
+    /// Sphere of the given diameter (m): the spherocylinder with l = 0.
+    Sphere {
+        /// Diameter (m).
+        diameter: f64,
+    },
+}
+
+/// Particles of one kind.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleSpec {
+    /// Shape of every particle.
+    pub shape: ShapeSpec,
+    /// Solid density ρ_p (kg/m³).
+    pub density: f64,
+    /// How the particles come into being.
+    pub creation: CreationSpec,
+}
+
+/// How the particles are created.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum CreationSpec {
+    /// Random non-overlapping insertion with uniformly random orientations.
+    RandomInsertion {
+        /// Number of particles.
+        count: usize,
+        /// Region the centres are drawn from (default: the whole box).
+        #[serde(default)]
+        region: Option<RegionSpec>,
+        /// Seed of the random stream (ChaCha8).
+        seed: u64,
+    },
+    /// The particles (and contact histories) of a checkpoint file, path relative to the
+    /// scenario file.
+    Checkpoint {
+        /// Checkpoint file.
+        path: PathBuf,
+    },
+    /// Particles listed one by one (validation cases).
+    Explicit {
+        /// The particles.
+        particles: Vec<ExplicitParticle>,
+    },
+}
+
+/// An axis-aligned box `[min, max]` (m).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionSpec {
+    /// Lower corner (m).
+    pub min: DVec3,
+    /// Upper corner (m).
+    pub max: DVec3,
+}
+
+/// One particle given by hand.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExplicitParticle {
+    /// Centre (m).
+    pub position: DVec3,
+    /// Axis direction (normalised on load).
+    #[serde(default = "default_axis")]
+    pub axis: DVec3,
+    /// Velocity (m/s).
+    #[serde(default)]
+    pub velocity: DVec3,
+    /// Angular velocity (rad/s).
+    #[serde(default)]
+    pub angular_velocity: DVec3,
+}
+
+fn default_axis() -> DVec3 {
+    DVec3::Z
+}
+
+/// Contact parameters of one law.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// Normal stiffness k_n (N/m).
+    #[serde(default = "default_stiffness")]
+    pub normal_stiffness: f64,
+    /// Tangential stiffness k_t (N/m); default 2/7 k_n.
+    #[serde(default)]
+    pub tangential_stiffness: Option<f64>,
+    /// Coefficient of restitution e ∈ (0, 1].
+    pub restitution: f64,
+    /// Sliding friction μ ≥ 0.
+    pub friction: f64,
+    /// Rolling friction μ_r ≥ 0.
+    #[serde(default)]
+    pub rolling_friction: f64,
+}
+
+fn default_stiffness() -> f64 {
+    1.0e4
+}
+
+/// Outputs and their intervals.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Simulated time between particle VTK files (s); `None` writes none.
+    #[serde(default)]
+    pub vtk_interval: Option<f64>,
+    /// Simulated time between lines of the energy log (s).
+    #[serde(default = "default_log_interval")]
+    pub log_interval: f64,
+}
+
+fn default_log_interval() -> f64 {
+    1e-3
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            vtk_interval: None,
+            log_interval: default_log_interval(),
+        }
+    }
+}

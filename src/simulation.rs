@@ -1,0 +1,351 @@
+//! A scenario turned into a running simulation: the ECS world, the step schedule and the thread
+//! pool the systems' data-parallel loops run on.
+
+use crate::checkpoint::{Checkpoint, CheckpointError, ParticleRecord};
+use crate::insertion::{InsertionError, insert};
+use crate::scenario::CreationSpec;
+use crate::validate::RunPlan;
+use bevy_ecs::prelude::*;
+use glam::{DQuat, DVec3};
+use spheroflow_systems::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
+use spheroflow_systems::contact::ContactResults;
+use spheroflow_systems::diagnostics::BedEnergy;
+use spheroflow_systems::free_rotor;
+use spheroflow_systems::integrate::Gravity;
+use spheroflow_systems::neighbours::NeighbourList;
+use spheroflow_systems::particle_arrays::ParticleArrays;
+use spheroflow_systems::schedule::{StepBuilder, SystemCatalog};
+use spheroflow_systems::shape::{MassProperties, Shape};
+use spheroflow_systems::time::{SimulationClock, TimeStep};
+
+/// Why a simulation could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum SetupError {
+    /// Random insertion failed.
+    #[error(transparent)]
+    Insertion(#[from] InsertionError),
+    /// The initial checkpoint is unreadable.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// The checkpoint does not match the scenario.
+    #[error("checkpoint {path}: {reason}")]
+    Mismatch {
+        /// The file.
+        path: String,
+        /// What differs.
+        reason: String,
+    },
+    /// The thread pool could not be created.
+    #[error("cannot start {threads} threads: {reason}")]
+    Threads {
+        /// Requested threads.
+        threads: usize,
+        /// The reason.
+        reason: String,
+    },
+}
+
+/// The state of one particle at creation.
+#[derive(Clone, Copy, Debug)]
+pub struct ParticleInit {
+    /// Centre (m).
+    pub position: DVec3,
+    /// Orientation.
+    pub orientation: DQuat,
+    /// Velocity (m/s).
+    pub velocity: DVec3,
+    /// Angular momentum (kg m²/s).
+    pub angular_momentum: DVec3,
+    /// Contact force of the previous step (zero for new particles).
+    pub contact: ContactForce,
+}
+
+/// A world, its step schedule and its thread pool.
+pub struct Simulation {
+    /// The ECS world: particle entities and model resources.
+    pub world: World,
+    schedule: Schedule,
+    /// The systems of the step, by phase.
+    pub catalog: SystemCatalog,
+    /// The resolved scenario.
+    pub plan: RunPlan,
+    pool: rayon::ThreadPool,
+}
+
+/// A copy of one particle's state, for outputs.
+#[derive(Clone, Copy, Debug)]
+pub struct ParticleSnapshot {
+    /// Shape.
+    pub shape: Shape,
+    /// Pose.
+    pub pose: Pose,
+    /// Velocity.
+    pub velocity: Velocity,
+    /// Angular momentum.
+    pub angular_momentum: DVec3,
+    /// Contact force and torque.
+    pub contact: ContactForce,
+    /// Hydrodynamic forces.
+    pub hydro: HydroForce,
+}
+
+impl Simulation {
+    /// Build the simulation a plan describes, creating its particles, on `threads` threads.
+    pub fn new(plan: RunPlan, threads: usize) -> Result<Self, SetupError> {
+        let mut history = None;
+        let particles: Vec<ParticleInit> = match &plan.scenario.particles.creation {
+            CreationSpec::RandomInsertion { count, region, seed } => {
+                let region = region.map(|r| (r.min, r.max)).unwrap_or((plan.domain.min, plan.domain.max));
+                insert(&plan.shape, *count, region, &plan.domain, *seed)?
+                    .into_iter()
+                    .map(|(position, orientation)| ParticleInit::at_rest(position, orientation))
+                    .collect()
+            }
+            CreationSpec::Explicit { particles } => particles
+                .iter()
+                .map(|p| {
+                    let orientation = DQuat::from_rotation_arc(DVec3::Z, p.axis.normalize());
+                    let inertia = plan.mass;
+                    let axis = orientation * DVec3::Z;
+                    // L = I ω with I = I_t 1 + (I_a − I_t) u uᵀ in the lab frame.
+                    let angular_momentum = inertia.transverse * p.angular_velocity
+                        + (inertia.axial - inertia.transverse) * p.angular_velocity.dot(axis) * axis;
+                    ParticleInit {
+                        velocity: p.velocity,
+                        angular_momentum,
+                        ..ParticleInit::at_rest(p.position, orientation)
+                    }
+                })
+                .collect(),
+            CreationSpec::Checkpoint { path } => {
+                let path = plan.base_dir().join(path);
+                let checkpoint = Checkpoint::read(&path)?;
+                check_matches(&checkpoint, &plan, &path.display().to_string())?;
+                history = Some((checkpoint.pair_history, checkpoint.wall_history));
+                checkpoint
+                    .particles
+                    .iter()
+                    .map(|p| ParticleInit {
+                        position: p.position,
+                        orientation: p.orientation,
+                        velocity: p.velocity,
+                        angular_momentum: p.angular_momentum,
+                        contact: p.contact,
+                    })
+                    .collect()
+            }
+        };
+        let mut sim = Self::with_particles(plan, &particles, threads)?;
+        if let Some(history) = history {
+            let n = particles.len();
+            sim.world.resource_mut::<NeighbourList>().restore_history(n, history);
+        }
+        Ok(sim)
+    }
+
+    /// Build the simulation of `plan` with the given particles (its creation rule is not used).
+    pub fn with_particles(plan: RunPlan, particles: &[ParticleInit], threads: usize) -> Result<Self, SetupError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| SetupError::Threads {
+                threads,
+                reason: e.to_string(),
+            })?;
+        let mut world = World::new();
+        world.insert_resource(TimeStep {
+            dt: plan.scenario.time_step,
+        });
+        world.insert_resource(SimulationClock::default());
+        world.insert_resource(Gravity(plan.scenario.gravity));
+        world.insert_resource(plan.domain);
+        world.insert_resource(plan.laws);
+        world.insert_resource(ParticleArrays::default());
+        world.insert_resource(NeighbourList::new(plan.scenario.neighbour_skin));
+        world.insert_resource(ContactResults::default());
+        let mass: MassProperties = plan.mass;
+        world.spawn_batch(
+            particles
+                .iter()
+                .map(|p| {
+                    (
+                        plan.shape,
+                        mass,
+                        Pose {
+                            position: p.position,
+                            orientation: p.orientation,
+                        },
+                        Velocity {
+                            linear: p.velocity,
+                            angular: free_rotor::angular_velocity(p.orientation, p.angular_momentum, &mass),
+                        },
+                        AngularMomentum(p.angular_momentum),
+                        p.contact,
+                        HydroForce::default(),
+                    )
+                })
+                .collect::<Vec<_>>(),
+        );
+        let (mut schedule, catalog) = StepBuilder::new().finish();
+        schedule.initialize(&mut world).expect("the step graph has no cycles");
+        world.insert_resource(catalog.clone());
+        Ok(Self {
+            world,
+            schedule,
+            catalog,
+            plan,
+            pool,
+        })
+    }
+
+    /// Advance one DEM step.
+    pub fn step(&mut self) {
+        let (world, schedule) = (&mut self.world, &mut self.schedule);
+        self.pool.install(|| schedule.run(world));
+    }
+
+    /// Steps completed.
+    pub fn step_count(&self) -> u64 {
+        self.world.resource::<SimulationClock>().step
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.step_count() as f64 * self.plan.scenario.time_step
+    }
+
+    /// Number of particles.
+    pub fn particle_count(&mut self) -> usize {
+        self.world.query::<&Pose>().iter(&self.world).len()
+    }
+
+    /// Names of the systems in the order the schedule runs them.
+    pub fn system_order(&self) -> Vec<String> {
+        self.schedule
+            .systems()
+            .map(|systems| systems.map(|(_, s)| s.name().to_string()).collect())
+            .unwrap_or_default()
+    }
+
+    /// Energies and speeds of the bed.
+    pub fn energy(&mut self) -> BedEnergy {
+        let g = self.plan.scenario.gravity;
+        BedEnergy::measure(&mut self.world, g)
+    }
+
+    /// Copy of every particle's state, in index order.
+    pub fn snapshot(&mut self) -> Vec<ParticleSnapshot> {
+        let mut q = self
+            .world
+            .query::<(&Shape, &Pose, &Velocity, &AngularMomentum, &ContactForce, &HydroForce)>();
+        q.iter(&self.world)
+            .map(|(shape, pose, velocity, l, contact, hydro)| ParticleSnapshot {
+                shape: *shape,
+                pose: *pose,
+                velocity: *velocity,
+                angular_momentum: l.0,
+                contact: *contact,
+                hydro: *hydro,
+            })
+            .collect()
+    }
+
+    /// FNV-1a hash of the bits of every position, orientation, velocity and angular momentum:
+    /// equal hashes mean bit-identical states.
+    pub fn state_hash(&mut self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for p in self.snapshot() {
+            let q = p.pose.orientation;
+            let values = [
+                p.pose.position.to_array(),
+                p.velocity.linear.to_array(),
+                p.angular_momentum.to_array(),
+            ]
+            .into_iter()
+            .flatten()
+            .chain([q.x, q.y, q.z, q.w]);
+            for v in values {
+                for b in v.to_bits().to_le_bytes() {
+                    h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+                }
+            }
+        }
+        h
+    }
+
+    /// The complete state as a checkpoint.
+    pub fn checkpoint(&mut self) -> Checkpoint {
+        let particles = self
+            .snapshot()
+            .iter()
+            .map(|p| ParticleRecord {
+                shape: p.shape,
+                position: p.pose.position,
+                orientation: p.pose.orientation,
+                velocity: p.velocity.linear,
+                angular_momentum: p.angular_momentum,
+                contact: p.contact,
+            })
+            .collect();
+        let (pair_history, wall_history) = self.world.resource::<NeighbourList>().export_history();
+        Checkpoint {
+            step: self.step_count(),
+            time_step: self.plan.scenario.time_step,
+            density: self.plan.scenario.particles.density,
+            particles,
+            pair_history,
+            wall_history,
+        }
+    }
+}
+
+impl ParticleInit {
+    /// A particle at rest with no force history.
+    pub fn at_rest(position: DVec3, orientation: DQuat) -> Self {
+        Self {
+            position,
+            orientation,
+            velocity: DVec3::ZERO,
+            angular_momentum: DVec3::ZERO,
+            contact: ContactForce::default(),
+        }
+    }
+}
+
+/// Refuse a checkpoint whose particles differ from the scenario's or whose histories are invalid.
+fn check_matches(c: &Checkpoint, plan: &RunPlan, path: &str) -> Result<(), SetupError> {
+    let mismatch = |reason: String| SetupError::Mismatch {
+        path: path.to_string(),
+        reason,
+    };
+    if c.particles.is_empty() {
+        return Err(mismatch("holds no particles".into()));
+    }
+    if let Some(p) = c.particles.iter().find(|p| p.shape != plan.shape) {
+        return Err(mismatch(format!(
+            "its particles are {:?}, the scenario's are {:?}",
+            p.shape, plan.shape
+        )));
+    }
+    if c.density != plan.scenario.particles.density {
+        return Err(mismatch(format!(
+            "its density is {} kg/m³, the scenario's {} kg/m³",
+            c.density, plan.scenario.particles.density
+        )));
+    }
+    if let Some(p) = c.particles.iter().find(|p| !plan.domain.contains(p.position)) {
+        return Err(mismatch(format!(
+            "a particle centre {} lies outside the scenario's box",
+            p.position
+        )));
+    }
+    let n = c.particles.len() as u32;
+    let pairs_ok =
+        c.pair_history.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1)) && c.pair_history.iter().all(|&(i, j, _)| i < j && j < n);
+    let walls_ok =
+        c.wall_history.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1)) && c.wall_history.iter().all(|&(i, w, _)| i < n && w < 6);
+    if !(pairs_ok && walls_ok) {
+        return Err(mismatch("its contact histories name particles or walls that do not exist".into()));
+    }
+    Ok(())
+}

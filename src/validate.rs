@@ -1,0 +1,297 @@
+//! Checks every scenario value against its physical and numerical limits before a run, and
+//! resolves the derived numbers (mass, inertia, damping, collision time) the run uses.
+
+use crate::error::{Problem, ScenarioError};
+use crate::scenario::{ContactSpec, CreationSpec, Scenario, ShapeSpec};
+use glam::DVec3;
+use spheroflow_systems::contact::ContactLaws;
+use spheroflow_systems::contact_law::ContactLaw;
+use spheroflow_systems::domain::Domain;
+use spheroflow_systems::shape::{MassProperties, Shape};
+use std::path::{Path, PathBuf};
+
+/// Fewest DEM steps allowed per particle–particle collision (SPEC §2).
+pub const MIN_STEPS_PER_COLLISION: f64 = 10.0;
+
+/// Largest solids fraction random sequential insertion is asked to reach: beyond about this
+/// loading random insertion of rods of aspect ratio ≤ 4 stalls (its jamming limit is near 0.3–0.4).
+pub const MAX_INSERTION_FRACTION: f64 = 0.3;
+
+/// A scenario with its derived numbers, ready to build a world from.
+#[derive(Clone, Debug)]
+pub struct RunPlan {
+    /// The scenario as read, defaults filled in.
+    pub scenario: Scenario,
+    /// The scenario file.
+    pub file: PathBuf,
+    /// The particle shape.
+    pub shape: Shape,
+    /// Mass and inertia of one particle.
+    pub mass: MassProperties,
+    /// The box.
+    pub domain: Domain,
+    /// Resolved contact laws.
+    pub laws: ContactLaws,
+    /// Number of DEM steps to `end_time`.
+    pub steps: u64,
+}
+
+impl RunPlan {
+    /// Undamped particle–particle collision time `π √(m*/k_n)` with `m* = m/2` (s).
+    pub fn collision_time(&self) -> f64 {
+        self.laws.particle.collision_time(0.5 * self.mass.mass)
+    }
+
+    /// Undamped particle–wall collision time with `m* = m` (s).
+    pub fn wall_collision_time(&self) -> f64 {
+        self.laws.wall.collision_time(self.mass.mass)
+    }
+
+    /// DEM steps per particle–particle collision.
+    pub fn steps_per_collision(&self) -> f64 {
+        self.collision_time() / self.scenario.time_step
+    }
+
+    /// The directory relative paths in the scenario are taken from.
+    pub fn base_dir(&self) -> &Path {
+        self.file.parent().unwrap_or(Path::new("."))
+    }
+}
+
+/// Collects refused values.
+#[derive(Default)]
+struct Checks(Vec<Problem>);
+
+impl Checks {
+    fn refuse(&mut self, field: &str, value: impl std::fmt::Display, reason: impl Into<String>) {
+        self.0.push(Problem {
+            field: field.to_string(),
+            value: value.to_string(),
+            reason: reason.into(),
+        });
+    }
+
+    /// `value` must be finite and strictly positive.
+    fn positive(&mut self, field: &str, value: f64) -> bool {
+        let ok = value.is_finite() && value > 0.0;
+        if !ok {
+            self.refuse(field, value, "must be a finite number > 0");
+        }
+        ok
+    }
+
+    fn positive_vector(&mut self, field: &str, v: DVec3) -> bool {
+        let ok = v.is_finite() && v.min_element() > 0.0;
+        if !ok {
+            self.refuse(field, v, "every component must be a finite number > 0");
+        }
+        ok
+    }
+
+    fn contact(&mut self, prefix: &str, c: &ContactSpec) {
+        self.positive(&format!("{prefix}.normal_stiffness"), c.normal_stiffness);
+        if let Some(kt) = c.tangential_stiffness {
+            self.positive(&format!("{prefix}.tangential_stiffness"), kt);
+        }
+        if !(c.restitution > 0.0 && c.restitution <= 1.0) {
+            self.refuse(&format!("{prefix}.restitution"), c.restitution, "must lie in (0, 1]");
+        }
+        if !(c.friction.is_finite() && c.friction >= 0.0) {
+            self.refuse(&format!("{prefix}.friction"), c.friction, "must be a finite number ≥ 0");
+        }
+        if !(c.rolling_friction.is_finite() && c.rolling_friction >= 0.0) {
+            self.refuse(
+                &format!("{prefix}.rolling_friction"),
+                c.rolling_friction,
+                "must be a finite number ≥ 0",
+            );
+        }
+    }
+}
+
+fn law(c: &ContactSpec, scenario: &Scenario) -> ContactLaw {
+    ContactLaw {
+        normal_stiffness: c.normal_stiffness,
+        tangential_stiffness: c.tangential_stiffness.unwrap_or(2.0 / 7.0 * c.normal_stiffness),
+        damping_ratio: scenario.normal_damping.damping_ratio(c.restitution),
+        tangential_damping_ratio: 1.0,
+        friction: c.friction,
+        rolling_friction: c.rolling_friction,
+        rolling: scenario.rolling,
+    }
+}
+
+/// Check `scenario` (read from `file`) and resolve its derived numbers.
+pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioError> {
+    let mut checks = Checks::default();
+    let size_ok = checks.positive_vector("domain.size", scenario.domain.size);
+
+    let (length, diameter) = match scenario.particles.shape {
+        ShapeSpec::Spherocylinder { length, diameter } => (length, diameter),
+        ShapeSpec::Sphere { diameter } => (diameter, diameter),
+    };
+    let mut shape_ok = checks.positive("particles.shape.diameter", diameter) & checks.positive("particles.shape.length", length);
+    if shape_ok && length < diameter {
+        checks.refuse(
+            "particles.shape.length",
+            length,
+            format!("the total length L = l + 2R cannot be below the diameter {diameter}"),
+        );
+        shape_ok = false;
+    }
+    let density_ok = checks.positive("particles.density", scenario.particles.density);
+    let shape = Shape::from_length_and_diameter(length, diameter);
+    if size_ok && shape_ok && scenario.domain.size.min_element() < length {
+        checks.refuse(
+            "domain.size",
+            scenario.domain.size,
+            format!("the box must be at least one particle length ({length} m) in every direction"),
+        );
+    }
+
+    checks.contact("contact", &scenario.contact);
+    checks.contact("wall_contact", &scenario.wall_contact);
+    let dt_ok = checks.positive("time_step", scenario.time_step);
+    if checks.positive("end_time", scenario.end_time) && dt_ok && scenario.end_time < scenario.time_step {
+        checks.refuse(
+            "end_time",
+            scenario.end_time,
+            format!("shorter than one time step ({} s)", scenario.time_step),
+        );
+    }
+    if checks.positive("neighbour_skin", scenario.neighbour_skin) && shape_ok && scenario.neighbour_skin > diameter {
+        checks.refuse(
+            "neighbour_skin",
+            scenario.neighbour_skin,
+            format!("a skin wider than the particle diameter ({diameter} m) only slows the run"),
+        );
+    }
+    if !scenario.gravity.is_finite() {
+        checks.refuse("gravity", scenario.gravity, "must be finite");
+    }
+    if let Some(v) = scenario.stop_when_at_rest {
+        checks.positive("stop_when_at_rest", v);
+    }
+    checks.positive("output.log_interval", scenario.output.log_interval);
+    if let Some(v) = scenario.output.vtk_interval {
+        checks.positive("output.vtk_interval", v);
+    }
+
+    let mass = shape.mass_properties(scenario.particles.density);
+    let domain = Domain {
+        min: DVec3::ZERO,
+        max: scenario.domain.size,
+    };
+    let laws = ContactLaws {
+        particle: law(&scenario.contact, &scenario),
+        wall: law(&scenario.wall_contact, &scenario),
+    };
+    let stiffness_ok = checks.0.iter().all(|p| !p.field.ends_with("stiffness"));
+    if shape_ok && density_ok && dt_ok && stiffness_ok {
+        let tc = laws
+            .particle
+            .collision_time(0.5 * mass.mass)
+            .min(laws.wall.collision_time(mass.mass));
+        let steps = tc / scenario.time_step;
+        if steps < MIN_STEPS_PER_COLLISION {
+            checks.refuse(
+                "time_step",
+                scenario.time_step,
+                format!(
+                    "gives {steps:.2} steps per collision (collision time {tc:.3e} s); at least {MIN_STEPS_PER_COLLISION} are needed: use time_step ≤ {:.3e} s or lower the stiffness",
+                    tc / MIN_STEPS_PER_COLLISION
+                ),
+            );
+        }
+    }
+    if size_ok && shape_ok {
+        check_creation(&mut checks, &scenario, &shape, &domain);
+    }
+
+    if !checks.0.is_empty() {
+        return Err(ScenarioError::Invalid {
+            file: file.to_path_buf(),
+            problems: checks.0,
+        });
+    }
+    let steps = (scenario.end_time / scenario.time_step).round() as u64;
+    Ok(RunPlan {
+        scenario,
+        file: file.to_path_buf(),
+        shape,
+        mass,
+        domain,
+        laws,
+        steps,
+    })
+}
+
+fn check_creation(checks: &mut Checks, scenario: &Scenario, shape: &Shape, domain: &Domain) {
+    match &scenario.particles.creation {
+        CreationSpec::RandomInsertion { count, region, .. } => {
+            if *count == 0 {
+                checks.refuse("particles.creation.count", count, "must be at least 1");
+            }
+            let region = region.map(|r| (r.min, r.max)).unwrap_or((domain.min, domain.max));
+            if !(region.0.is_finite() && region.1.is_finite() && region.1.cmpgt(region.0).all()) {
+                checks.refuse(
+                    "particles.creation.region",
+                    format!("{} .. {}", region.0, region.1),
+                    "max must exceed min in every component",
+                );
+                return;
+            }
+            if !(domain.contains(region.0) && domain.contains(region.1)) {
+                checks.refuse(
+                    "particles.creation.region",
+                    format!("{} .. {}", region.0, region.1),
+                    format!("must lie inside the box {} .. {}", domain.min, domain.max),
+                );
+                return;
+            }
+            let volume = (region.1 - region.0).element_product();
+            let fraction = *count as f64 * shape.volume() / volume;
+            if fraction > MAX_INSERTION_FRACTION {
+                checks.refuse(
+                    "particles.creation.count",
+                    count,
+                    format!(
+                        "{count} particles fill {:.1} % of the insertion region ({volume:.3e} m³); random insertion can fill at most {:.0} %: at most {} particles fit",
+                        100.0 * fraction,
+                        100.0 * MAX_INSERTION_FRACTION,
+                        (MAX_INSERTION_FRACTION * volume / shape.volume()).floor()
+                    ),
+                );
+            }
+        }
+        CreationSpec::Explicit { particles } => {
+            if particles.is_empty() {
+                checks.refuse("particles.creation.particles", "[]", "must list at least one particle");
+            }
+            for (k, p) in particles.iter().enumerate() {
+                let field = format!("particles.creation.particles[{k}]");
+                if !(p.position.is_finite() && p.velocity.is_finite() && p.angular_velocity.is_finite()) {
+                    checks.refuse(&field, format!("{p:?}"), "position, velocity and angular_velocity must be finite");
+                    continue;
+                }
+                if !(p.axis.is_finite() && p.axis.length() > 0.0) {
+                    checks.refuse(&format!("{field}.axis"), p.axis, "must be a non-zero finite vector");
+                    continue;
+                }
+                let u = p.axis.normalize();
+                let ends = [p.position - shape.half_shaft() * u, p.position + shape.half_shaft() * u];
+                let inside = ends
+                    .iter()
+                    .all(|e| e.cmpge(domain.min + shape.radius).all() && e.cmple(domain.max - shape.radius).all());
+                if !inside {
+                    checks.refuse(
+                        &format!("{field}.position"),
+                        p.position,
+                        format!("the particle must lie wholly inside the box {} .. {}", domain.min, domain.max),
+                    );
+                }
+            }
+        }
+        CreationSpec::Checkpoint { .. } => {}
+    }
+}

@@ -1,0 +1,240 @@
+//! Linear spring–dashpot contact law with tangential history, Coulomb cap and rolling friction
+//! (SPEC §2; Mema 2019, Eqs. 3–5).
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// How the normal dashpot is chosen from the coefficient of restitution `e`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum NormalDamping {
+    /// Damping ratio `ζ` solved so that a single contact of the *clamped* (never attractive)
+    /// law rebounds with exactly `e`: `e = exp(−2ζ acos(ζ) / √(1 − ζ²))`
+    /// (Schwager & Pöschel 2007). The default: the restitution a user asks for is the one
+    /// collisions have.
+    #[default]
+    ExactRestitution,
+    /// The logarithmic-decrement formula of SPEC §2,
+    /// `η_n = 2 √(m* k_n) (−ln e) / √(π² + ln² e)`, i.e. `ζ = −ln e / √(π² + ln² e)`. Exact only
+    /// for an unclamped dashpot; with the clamp the rebound is livelier than `e`
+    /// (0.495 for e = 0.43).
+    LogarithmicDecrement,
+}
+
+impl NormalDamping {
+    /// Damping ratio `ζ = η_n / (2 √(m* k_n))` for restitution `e ∈ (0, 1]`.
+    pub fn damping_ratio(self, e: f64) -> f64 {
+        if e >= 1.0 {
+            return 0.0;
+        }
+        match self {
+            Self::LogarithmicDecrement => {
+                let ln = e.ln();
+                -ln / (PI * PI + ln * ln).sqrt()
+            }
+            Self::ExactRestitution => {
+                // clamped_restitution decreases monotonically from 1 (ζ = 0) to 0 (ζ → 1).
+                let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if clamped_restitution(mid) > e {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                0.5 * (lo + hi)
+            }
+        }
+    }
+}
+
+/// Restitution of one head-on contact of the clamped linear spring–dashpot with damping ratio
+/// `ζ < 1`: the force vanishes at phase `θ = acos(2ζ² − 1)` of the damped oscillation, where the
+/// separation speed is `v₀ exp(−ζθ/√(1 − ζ²))` (Schwager & Pöschel 2007).
+pub fn clamped_restitution(zeta: f64) -> f64 {
+    let s = (1.0 - zeta * zeta).sqrt();
+    (-zeta * (2.0 * zeta * zeta - 1.0).acos() / s).exp()
+}
+
+/// Rolling-friction model (SPEC §2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RollingModel {
+    /// No rolling resistance.
+    None,
+    /// Elastic–plastic spring–dashpot without the dashpot (EPSD2 of LIGGGHTS): a rolling spring
+    /// torque `M_r += −k_r ω_roll dt`, `k_r = k_t R_r²`, capped at `μ_r R_r |F_n|`.
+    #[default]
+    Epsd2,
+    /// Constant directional torque `T_r = −μ_r R_r |F_n| ω̂_roll`.
+    Cdt,
+}
+
+/// Resolved parameters of one contact law (particle–particle or particle–wall).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ContactLaw {
+    /// Normal stiffness `k_n` (N/m).
+    pub normal_stiffness: f64,
+    /// Tangential stiffness `k_t` (N/m).
+    pub tangential_stiffness: f64,
+    /// Normal damping ratio `ζ`: `η_n = 2 ζ √(m* k_n)`.
+    pub damping_ratio: f64,
+    /// Tangential over normal damping, `η_t / η_n` (1 by default, SPEC §2).
+    pub tangential_damping_ratio: f64,
+    /// Sliding friction coefficient `μ`.
+    pub friction: f64,
+    /// Rolling friction coefficient `μ_r`.
+    pub rolling_friction: f64,
+    /// Rolling-friction model.
+    pub rolling: RollingModel,
+}
+
+/// History a contact carries from step to step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ContactHistory {
+    /// Elastic tangential displacement `δ_t = ∫ v_t dt` (m), Eq. 5.
+    pub tangential: DVec3,
+    /// Rolling spring torque (N m), EPSD2 only.
+    pub rolling: DVec3,
+}
+
+/// Kinematics of one contact point, as seen from body i.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactKinematics {
+    /// Unit normal from i towards j (or the wall).
+    pub normal: DVec3,
+    /// Overlap `δ_n > 0` (m).
+    pub overlap: f64,
+    /// Velocity of i's material point at the contact minus that of j.
+    pub relative_velocity: DVec3,
+    /// Angular velocity of i minus that of j.
+    pub relative_spin: DVec3,
+    /// Reduced mass `m*` (kg).
+    pub reduced_mass: f64,
+    /// Rolling radius `R_r` (m).
+    pub rolling_radius: f64,
+}
+
+/// Force on body i at the contact point and the rolling torque on i (j gets the opposite).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ContactResponse {
+    /// Force on i (N).
+    pub force: DVec3,
+    /// Rolling-friction torque on i (N m).
+    pub rolling_torque: DVec3,
+}
+
+/// Turn a history vector into the plane normal to `n`, keeping its length (the contact plane
+/// rotates with the particles between steps).
+#[inline]
+fn into_plane(v: DVec3, n: DVec3) -> DVec3 {
+    let len2 = v.length_squared();
+    if len2 == 0.0 {
+        return v;
+    }
+    let p = v - v.dot(n) * n;
+    let p2 = p.length_squared();
+    if p2 == 0.0 { DVec3::ZERO } else { p * (len2 / p2).sqrt() }
+}
+
+impl ContactLaw {
+    /// Collision time of the undamped linear spring, `t_c = π √(m* / k_n)` (s).
+    pub fn collision_time(&self, reduced_mass: f64) -> f64 {
+        PI * (reduced_mass / self.normal_stiffness).sqrt()
+    }
+
+    /// Evaluate the law for one contact over a step `dt`, updating its history.
+    ///
+    /// Normal: `F_n = −(k_n δ_n + η_n v_n) n`, magnitude clamped at zero (never attractive).
+    /// Tangential: `δ_t ← δ_t + v_t dt`, trial `F_t = −k_t δ_t − η_t v_t`, capped at `μ |F_n|`
+    /// keeping its direction, with `δ_t` shrunk so that `−k_t δ_t − η_t v_t` equals the capped
+    /// force. Rolling per [`RollingModel`].
+    #[inline]
+    pub fn respond(&self, k: &ContactKinematics, history: &mut ContactHistory, dt: f64) -> ContactResponse {
+        let n = k.normal;
+        let eta_n = 2.0 * self.damping_ratio * (k.reduced_mass * self.normal_stiffness).sqrt();
+        let v_n = k.relative_velocity.dot(n);
+        let f_n = (self.normal_stiffness * k.overlap + eta_n * v_n).max(0.0);
+
+        let eta_t = self.tangential_damping_ratio * eta_n;
+        let v_t = k.relative_velocity - v_n * n;
+        let mut delta_t = into_plane(history.tangential, n) + v_t * dt;
+        let mut f_t = -self.tangential_stiffness * delta_t - eta_t * v_t;
+        let cap = self.friction * f_n;
+        let f_t_len2 = f_t.length_squared();
+        if f_t_len2 > cap * cap {
+            f_t *= cap / f_t_len2.sqrt();
+            delta_t = -(f_t + eta_t * v_t) / self.tangential_stiffness;
+        }
+        history.tangential = delta_t;
+
+        let rolling_cap = self.rolling_friction * k.rolling_radius * f_n;
+        let spin = k.relative_spin - k.relative_spin.dot(n) * n;
+        let rolling_torque = match self.rolling {
+            RollingModel::None => DVec3::ZERO,
+            RollingModel::Epsd2 => {
+                let k_r = self.tangential_stiffness * k.rolling_radius * k.rolling_radius;
+                let mut m = into_plane(history.rolling, n) - k_r * spin * dt;
+                let m2 = m.length_squared();
+                if m2 > rolling_cap * rolling_cap {
+                    m *= rolling_cap / m2.sqrt();
+                }
+                history.rolling = m;
+                m
+            }
+            RollingModel::Cdt => {
+                let s = spin.length();
+                if s > 0.0 { -rolling_cap / s * spin } else { DVec3::ZERO }
+            }
+        };
+        ContactResponse {
+            force: -f_n * n + f_t,
+            rolling_torque,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The clamped restitution formula against a direct integration of the clamped oscillator
+    /// `x'' = −max(x + 2ζx', 0)` (ω₀ = 1) with a fine RK4 step; the step error bounds 1e-6.
+    #[test]
+    fn clamped_restitution_matches_direct_integration() {
+        for &zeta in &[0.05, 0.2594, 0.45, 0.7, 0.9] {
+            let (mut x, mut v, h) = (0.0_f64, 1.0_f64, 1e-5);
+            let acc = |x: f64, v: f64| -(x + 2.0 * zeta * v).max(0.0);
+            loop {
+                let (k1x, k1v) = (v, acc(x, v));
+                let (k2x, k2v) = (v + 0.5 * h * k1v, acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v));
+                let (k3x, k3v) = (v + 0.5 * h * k2v, acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v));
+                let (k4x, k4v) = (v + h * k3v, acc(x + h * k3x, v + h * k3v));
+                x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+                v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+                if x <= 0.0 {
+                    break;
+                }
+            }
+            assert!(
+                (-v - clamped_restitution(zeta)).abs() < 1e-6,
+                "ζ = {zeta}: {} vs {}",
+                -v,
+                clamped_restitution(zeta)
+            );
+        }
+    }
+
+    /// Both damping choices reproduce their defining relations: the exact one inverts the clamped
+    /// restitution; the logarithmic decrement gives ζ = 0.2594 for e = 0.43 (SPEC's formula).
+    #[test]
+    fn damping_ratio_inverts_restitution() {
+        for &e in &[0.1, 0.43, 0.8, 0.99] {
+            let z = NormalDamping::ExactRestitution.damping_ratio(e);
+            assert!((clamped_restitution(z) - e).abs() < 1e-12);
+        }
+        let z = NormalDamping::LogarithmicDecrement.damping_ratio(0.43);
+        assert!((z - 0.259445).abs() < 1e-6);
+        assert_eq!(NormalDamping::ExactRestitution.damping_ratio(1.0), 0.0);
+    }
+}

@@ -1,0 +1,17 @@
+//! The spheroflow model: the components, resources and systems of one CFD-DEM step for
+//! spherocylinders (Mema et al. 2019). Each file holds one idea; the physics each implements is
+//! in `shared/SPEC.md`, cited beside the code.
+
+pub mod components;
+pub mod contact;
+pub mod contact_law;
+pub mod diagnostics;
+pub mod domain;
+pub mod free_rotor;
+pub mod integrate;
+pub mod neighbours;
+pub mod particle_arrays;
+pub mod schedule;
+pub mod segment;
+pub mod shape;
+pub mod time;

@@ -1,0 +1,392 @@
+//! Verlet neighbour list with a skin on a cell grid (SPEC §2; ARCHITECTURE "Speed").
+//!
+//! A pair `(i, j)` is listed when the two axis segments come within `R_i + R_j + skin`; a wall
+//! when an end-sphere centre comes within `R + skin` of it. The list stays valid while no point of
+//! any axis has moved by more than `skin / 2` since the build: a point at `λ` on an axis moves by
+//! `|Δr + λ Δu| ≤ |Δr| + (l/2) |Δu|`, so this bound covers the sweep of the ends by rotation.
+//! Contact histories travel with their pair (or particle–wall pair) across rebuilds.
+//!
+//! The build bins particle centres in cells no smaller than `L_max + skin` (the largest centre
+//! distance of a listed pair), so each particle only looks at the 27 cells around its own: the
+//! cost grows linearly with the number of particles.
+
+use crate::contact_law::ContactHistory;
+use crate::domain::{Domain, Wall};
+use crate::particle_arrays::{ParticleArrays, ParticleState};
+use crate::segment::closest_points;
+use bevy_ecs::prelude::*;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Particles handled by one parallel task of the list build.
+const BUILD_CHUNK: usize = 512;
+
+/// A listed particle pair, `first < second`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct ParticlePair {
+    /// Index of the first particle.
+    pub first: u32,
+    /// Index of the second particle.
+    pub second: u32,
+}
+
+/// A listed particle–wall pair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct WallPair {
+    /// Index of the particle.
+    pub particle: u32,
+    /// Index of the wall in [`Domain::walls`] order.
+    pub wall: u8,
+}
+
+/// History of a particle–wall pair: one per end sphere (`−l/2`, `+l/2`).
+pub type WallHistory = [ContactHistory; 2];
+
+/// The neighbour list and the contact histories it carries.
+#[derive(Resource, Debug)]
+pub struct NeighbourList {
+    /// Skin distance added to the contact range (m).
+    pub skin: f64,
+    /// Listed particle pairs, sorted by `(first, second)`.
+    pub pairs: Vec<ParticlePair>,
+    /// Contact history of each listed pair (same index as `pairs`).
+    pub pair_history: Vec<ContactHistory>,
+    /// `pairs[first_offsets[i]..first_offsets[i + 1]]` are the pairs whose first particle is `i`.
+    pub first_offsets: Vec<u32>,
+    /// `second_pairs[second_offsets[i]..second_offsets[i + 1]]` index the pairs whose second
+    /// particle is `i`, in increasing order.
+    pub second_offsets: Vec<u32>,
+    /// Pair indices grouped by second particle (see `second_offsets`).
+    pub second_pairs: Vec<u32>,
+    /// Listed particle–wall pairs, sorted by `(particle, wall)`.
+    pub wall_pairs: Vec<WallPair>,
+    /// History of each particle–wall pair.
+    pub wall_history: Vec<WallHistory>,
+    /// `wall_pairs[wall_offsets[i]..wall_offsets[i + 1]]` are the wall pairs of particle `i`.
+    pub wall_offsets: Vec<u32>,
+    /// Centres at the last build.
+    reference_position: Vec<DVec3>,
+    /// Axes at the last build.
+    reference_axis: Vec<DVec3>,
+    /// Number of builds so far.
+    pub builds: u64,
+    /// Cell index of each particle at the last build (scratch).
+    cell_of: Vec<u32>,
+    /// Particles sorted by cell (scratch).
+    cell_members: Vec<u32>,
+    /// `cell_members[cell_start[c]..cell_start[c + 1]]` are the particles in cell `c` (scratch).
+    cell_start: Vec<u32>,
+}
+
+impl NeighbourList {
+    /// An empty list with the given skin; the first update builds it.
+    pub fn new(skin: f64) -> Self {
+        Self {
+            skin,
+            pairs: Vec::new(),
+            pair_history: Vec::new(),
+            first_offsets: Vec::new(),
+            second_offsets: Vec::new(),
+            second_pairs: Vec::new(),
+            wall_pairs: Vec::new(),
+            wall_history: Vec::new(),
+            wall_offsets: Vec::new(),
+            reference_position: Vec::new(),
+            reference_axis: Vec::new(),
+            builds: 0,
+            cell_of: Vec::new(),
+            cell_members: Vec::new(),
+            cell_start: Vec::new(),
+        }
+    }
+
+    /// Number of particles the list was built for.
+    pub fn particle_count(&self) -> usize {
+        self.reference_position.len()
+    }
+
+    /// Whether some axis point may have moved by more than half the skin since the last build.
+    pub fn needs_rebuild(&self, states: &[ParticleState]) -> bool {
+        if states.len() != self.reference_position.len() || self.builds == 0 {
+            return true;
+        }
+        let half_skin = 0.5 * self.skin;
+        states
+            .par_iter()
+            .zip(self.reference_position.par_iter().zip(self.reference_axis.par_iter()))
+            .any(|(s, (r0, u0))| (s.position - *r0).length() + s.half_shaft * (s.axis - *u0).length() > half_skin)
+    }
+
+    /// Rebuild the list for `states` inside `domain`, carrying over the histories of pairs that
+    /// stay listed.
+    pub fn rebuild(&mut self, states: &[ParticleState], domain: &Domain) {
+        let n = states.len();
+        let same_particles = n == self.reference_position.len();
+        let reach = states.iter().map(|s| 2.0 * (s.half_shaft + s.radius)).fold(0.0, f64::max) + self.skin;
+        let grid = CellGrid::new(domain, reach);
+        self.bin(states, &grid);
+
+        let old_pairs = std::mem::take(&mut self.pairs);
+        let old_history = std::mem::take(&mut self.pair_history);
+        let old_offsets = std::mem::take(&mut self.first_offsets);
+        let skin = self.skin;
+        let chunks: Vec<(Vec<ParticlePair>, Vec<ContactHistory>)> = (0..n.div_ceil(BUILD_CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut pairs = Vec::new();
+                let mut history = Vec::new();
+                let mut partners = Vec::new();
+                for i in c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n) {
+                    partners.clear();
+                    self.partners_of(i, states, &grid, skin, &mut partners);
+                    partners.sort_unstable();
+                    for &j in &partners {
+                        let pair = ParticlePair {
+                            first: i as u32,
+                            second: j,
+                        };
+                        let carried = if same_particles {
+                            let range = old_offsets[i] as usize..old_offsets[i + 1] as usize;
+                            old_pairs[range.clone()]
+                                .binary_search(&pair)
+                                .map(|k| old_history[range.start + k])
+                                .unwrap_or_default()
+                        } else {
+                            ContactHistory::default()
+                        };
+                        pairs.push(pair);
+                        history.push(carried);
+                    }
+                }
+                (pairs, history)
+            })
+            .collect();
+        for (pairs, history) in chunks {
+            self.pairs.extend(pairs);
+            self.pair_history.extend(history);
+        }
+        self.first_offsets = offsets(n, self.pairs.iter().map(|p| p.first));
+        self.index_second_roles(n);
+        self.rebuild_walls(states, domain, same_particles);
+        self.reference_position = states.iter().map(|s| s.position).collect();
+        self.reference_axis = states.iter().map(|s| s.axis).collect();
+        self.builds += 1;
+    }
+
+    /// Sort particle indices into the cells of `grid` (counting sort, deterministic).
+    fn bin(&mut self, states: &[ParticleState], grid: &CellGrid) {
+        self.cell_of.clear();
+        self.cell_of.extend(states.iter().map(|s| grid.cell_index(s.position)));
+        self.cell_start.clear();
+        self.cell_start.resize(grid.cell_count() + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..grid.cell_count() {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        let mut fill = self.cell_start.clone();
+        self.cell_members.clear();
+        self.cell_members.resize(states.len(), 0);
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            self.cell_members[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+    }
+
+    /// Particles `j > i` whose axes come within `R_i + R_j + skin` of particle `i`'s axis.
+    fn partners_of(&self, i: usize, states: &[ParticleState], grid: &CellGrid, skin: f64, out: &mut Vec<u32>) {
+        let si = &states[i];
+        let [cx, cy, cz] = grid.cell_coords(self.cell_of[i]);
+        for z in cz.saturating_sub(1)..=(cz + 1).min(grid.dims[2] - 1) {
+            for y in cy.saturating_sub(1)..=(cy + 1).min(grid.dims[1] - 1) {
+                for x in cx.saturating_sub(1)..=(cx + 1).min(grid.dims[0] - 1) {
+                    let c = grid.flat(x, y, z);
+                    for &j in &self.cell_members[self.cell_start[c] as usize..self.cell_start[c + 1] as usize] {
+                        if j as usize <= i {
+                            continue;
+                        }
+                        let sj = &states[j as usize];
+                        let contact_range = si.radius + sj.radius + skin;
+                        let centre_range = contact_range + si.half_shaft + sj.half_shaft;
+                        if si.position.distance_squared(sj.position) >= centre_range * centre_range {
+                            continue;
+                        }
+                        let cp = closest_points(si.position, si.axis, si.half_shaft, sj.position, sj.axis, sj.half_shaft);
+                        if cp.separation.length_squared() < contact_range * contact_range {
+                            out.push(j);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Build the grouping of pairs by their second particle.
+    fn index_second_roles(&mut self, n: usize) {
+        self.second_offsets.clear();
+        self.second_offsets.resize(n + 1, 0);
+        for p in &self.pairs {
+            self.second_offsets[p.second as usize + 1] += 1;
+        }
+        for i in 0..n {
+            self.second_offsets[i + 1] += self.second_offsets[i];
+        }
+        let mut fill = self.second_offsets.clone();
+        self.second_pairs.clear();
+        self.second_pairs.resize(self.pairs.len(), 0);
+        for (k, p) in self.pairs.iter().enumerate() {
+            let slot = &mut fill[p.second as usize];
+            self.second_pairs[*slot as usize] = k as u32;
+            *slot += 1;
+        }
+    }
+
+    /// List the walls within `R + skin` of either end sphere of each particle.
+    fn rebuild_walls(&mut self, states: &[ParticleState], domain: &Domain, same_particles: bool) {
+        let walls = domain.walls();
+        let old_pairs = std::mem::take(&mut self.wall_pairs);
+        let old_history = std::mem::take(&mut self.wall_history);
+        for (i, s) in states.iter().enumerate() {
+            for (w, wall) in walls.iter().enumerate() {
+                if end_distance(wall, s) < s.radius + self.skin {
+                    let pair = WallPair {
+                        particle: i as u32,
+                        wall: w as u8,
+                    };
+                    let carried = if same_particles {
+                        let range = self.wall_offsets[i] as usize..self.wall_offsets[i + 1] as usize;
+                        old_pairs[range.clone()]
+                            .binary_search(&pair)
+                            .map(|k| old_history[range.start + k])
+                            .unwrap_or_default()
+                    } else {
+                        WallHistory::default()
+                    };
+                    self.wall_pairs.push(pair);
+                    self.wall_history.push(carried);
+                }
+            }
+        }
+        self.wall_offsets = offsets(states.len(), self.wall_pairs.iter().map(|p| p.particle));
+    }
+}
+
+/// Smallest distance of the two end-sphere centres `r ± (l/2) u` from a wall.
+#[inline]
+fn end_distance(wall: &Wall, s: &ParticleState) -> f64 {
+    wall.distance(s.position) - s.half_shaft * wall.inward_normal().dot(s.axis).abs()
+}
+
+/// CSR offsets of a sorted sequence of owner indices in `0..n`.
+fn offsets(n: usize, owners: impl Iterator<Item = u32>) -> Vec<u32> {
+    let mut offsets = vec![0u32; n + 1];
+    for o in owners {
+        offsets[o as usize + 1] += 1;
+    }
+    for i in 0..n {
+        offsets[i + 1] += offsets[i];
+    }
+    offsets
+}
+
+/// A uniform grid of cubes no smaller than the neighbour reach, over the domain.
+#[derive(Clone, Copy, Debug)]
+struct CellGrid {
+    origin: DVec3,
+    inverse_cell: DVec3,
+    dims: [usize; 3],
+}
+
+impl CellGrid {
+    fn new(domain: &Domain, reach: f64) -> Self {
+        let size = domain.size();
+        let dims = [0, 1, 2].map(|a| ((size[a] / reach).floor() as usize).clamp(1, 1 << 10));
+        let inverse_cell = DVec3::new(dims[0] as f64 / size.x, dims[1] as f64 / size.y, dims[2] as f64 / size.z);
+        Self {
+            origin: domain.min,
+            inverse_cell,
+            dims,
+        }
+    }
+
+    fn cell_count(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+
+    /// Cell of a point; points outside the box go to the nearest boundary cell, which keeps
+    /// every pair within reach in the same or adjacent cells.
+    fn cell_index(&self, p: DVec3) -> u32 {
+        let rel = (p - self.origin) * self.inverse_cell;
+        let c = [0, 1, 2].map(|a| {
+            let f = rel[a].floor();
+            if f.is_nan() || f < 0.0 {
+                0
+            } else {
+                (f as usize).min(self.dims[a] - 1)
+            }
+        });
+        self.flat(c[0], c[1], c[2]) as u32
+    }
+
+    fn flat(&self, x: usize, y: usize, z: usize) -> usize {
+        x + self.dims[0] * (y + self.dims[1] * z)
+    }
+
+    fn cell_coords(&self, c: u32) -> [usize; 3] {
+        let c = c as usize;
+        [
+            c % self.dims[0],
+            (c / self.dims[0]) % self.dims[1],
+            c / (self.dims[0] * self.dims[1]),
+        ]
+    }
+}
+
+/// Rebuild the neighbour list when the skin criterion (or a change of particle count) says so.
+pub fn update_neighbours(arrays: Res<ParticleArrays>, domain: Res<Domain>, mut list: ResMut<NeighbourList>) {
+    if list.needs_rebuild(&arrays.states) {
+        list.rebuild(&arrays.states, &domain);
+    }
+}
+
+/// Histories of touching contacts, for checkpoints: `(first, second, history)` of particle pairs
+/// and `(particle, wall, history)` of wall pairs, in list order. Untouched pairs carry nothing.
+pub type HistoryExport = (Vec<(u32, u32, ContactHistory)>, Vec<(u32, u8, WallHistory)>);
+
+impl NeighbourList {
+    /// The histories worth keeping (non-zero ones).
+    pub fn export_history(&self) -> HistoryExport {
+        let pairs = self
+            .pairs
+            .iter()
+            .zip(&self.pair_history)
+            .filter(|(_, h)| **h != ContactHistory::default())
+            .map(|(p, h)| (p.first, p.second, *h))
+            .collect();
+        let walls = self
+            .wall_pairs
+            .iter()
+            .zip(&self.wall_history)
+            .filter(|(_, h)| **h != WallHistory::default())
+            .map(|(p, h)| (p.particle, p.wall, *h))
+            .collect();
+        (pairs, walls)
+    }
+
+    /// Restore histories for `n` particles; the next update rebuilds the list and carries them
+    /// over to the pairs that are still listed. Entries must be sorted as [`Self::export_history`]
+    /// writes them.
+    pub fn restore_history(&mut self, n: usize, history: HistoryExport) {
+        let (pairs, walls) = history;
+        self.pairs = pairs.iter().map(|&(first, second, _)| ParticlePair { first, second }).collect();
+        self.pair_history = pairs.iter().map(|&(_, _, h)| h).collect();
+        self.first_offsets = offsets(n, self.pairs.iter().map(|p| p.first));
+        self.wall_pairs = walls.iter().map(|&(particle, wall, _)| WallPair { particle, wall }).collect();
+        self.wall_history = walls.iter().map(|&(_, _, h)| h).collect();
+        self.wall_offsets = offsets(n, self.wall_pairs.iter().map(|p| p.particle));
+        self.reference_position = vec![DVec3::ZERO; n];
+        self.reference_axis = vec![DVec3::ZERO; n];
+        self.builds = 0;
+    }
+}

@@ -1,0 +1,126 @@
+//! The step as an ordered graph of phases (ARCHITECTURE "The step").
+//!
+//! `IntegrateFirstHalf → Gather → Neighbours → Contacts → VoidFraction → FluidSolve →
+//! Hydrodynamics → IntegrateSecondHalf → Clock`. Force models are systems placed in a phase; a
+//! scenario decides at start-up which models exist, and only those are added, so the printed
+//! schedule is exactly what runs.
+
+use crate::contact::compute_contacts;
+use crate::integrate::{integrate_first_half, integrate_second_half};
+use crate::neighbours::update_neighbours;
+use crate::particle_arrays::gather_particles;
+use crate::time::advance_clock;
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
+use bevy_ecs::system::ScheduleSystem;
+
+/// Label of the schedule that runs one DEM step.
+#[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
+pub struct DemStep;
+
+/// The phases of one DEM step, run in this order.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Phase {
+    /// Half kick, drift and free-rotor update.
+    IntegrateFirstHalf,
+    /// Copy particle state into the contiguous arrays the contact loops read.
+    Gather,
+    /// Verlet-list maintenance.
+    Neighbours,
+    /// Particle–particle and particle–wall contact forces.
+    Contacts,
+    /// Void fraction of the gas cells (coupling steps only).
+    VoidFraction,
+    /// Gas solve (coupling steps only).
+    FluidSolve,
+    /// Drag, lift, pressure and hydrodynamic torque (coupling steps only).
+    Hydrodynamics,
+    /// Half kick with the new forces.
+    IntegrateSecondHalf,
+    /// Clock advance.
+    Clock,
+}
+
+impl Phase {
+    /// All phases in execution order.
+    pub const ORDER: [Phase; 9] = [
+        Phase::IntegrateFirstHalf,
+        Phase::Gather,
+        Phase::Neighbours,
+        Phase::Contacts,
+        Phase::VoidFraction,
+        Phase::FluidSolve,
+        Phase::Hydrodynamics,
+        Phase::IntegrateSecondHalf,
+        Phase::Clock,
+    ];
+}
+
+/// The systems placed in each phase, by name, in the order they were added.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct SystemCatalog {
+    /// `(phase, system name)` pairs.
+    pub entries: Vec<(Phase, String)>,
+}
+
+/// Builds the step schedule: the core DEM systems plus whatever force models add.
+pub struct StepBuilder {
+    phases: Vec<(Phase, Vec<ScheduleSystem>)>,
+}
+
+impl Default for StepBuilder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// The `k`-th slot of a phase: systems in one phase run in the order they were added.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct PhaseSlot(Phase, usize);
+
+impl StepBuilder {
+    /// The phases in order with the DEM core (integration, neighbours, contacts, clock).
+    pub fn new() -> Self {
+        let mut builder = Self {
+            phases: Phase::ORDER.iter().map(|p| (*p, Vec::new())).collect(),
+        };
+        builder
+            .add(Phase::IntegrateFirstHalf, integrate_first_half)
+            .add(Phase::Gather, gather_particles)
+            .add(Phase::Neighbours, update_neighbours)
+            .add(Phase::Contacts, compute_contacts)
+            .add(Phase::IntegrateSecondHalf, integrate_second_half)
+            .add(Phase::Clock, advance_clock);
+        builder
+    }
+
+    /// Add a system at the end of a phase.
+    pub fn add<M>(&mut self, phase: Phase, system: impl IntoSystem<(), (), M> + 'static) -> &mut Self {
+        let system: ScheduleSystem = Box::new(IntoSystem::into_system(system));
+        if let Some((_, systems)) = self.phases.iter_mut().find(|(p, _)| *p == phase) {
+            systems.push(system);
+        }
+        self
+    }
+
+    /// The finished schedule and the catalogue of its systems.
+    pub fn finish(self) -> (Schedule, SystemCatalog) {
+        let mut schedule = Schedule::new(DemStep);
+        schedule.set_executor(SingleThreadedExecutor::new());
+        for pair in Phase::ORDER.windows(2) {
+            schedule.configure_sets(pair[0].before(pair[1]));
+        }
+        let mut catalog = SystemCatalog::default();
+        for (phase, systems) in self.phases {
+            for (k, system) in systems.into_iter().enumerate() {
+                catalog.entries.push((phase, system.name().to_string()));
+                schedule.configure_sets(PhaseSlot(phase, k).in_set(phase));
+                if k > 0 {
+                    schedule.configure_sets(PhaseSlot(phase, k - 1).before(PhaseSlot(phase, k)));
+                }
+                schedule.add_systems(system.in_set(PhaseSlot(phase, k)));
+            }
+        }
+        (schedule, catalog)
+    }
+}
