@@ -8,6 +8,7 @@ use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 use spheroflow_systems::components::ContactForce;
 use spheroflow_systems::contact_law::ContactHistory;
+use spheroflow_systems::domain::Domain;
 use spheroflow_systems::neighbours::WallHistory;
 use spheroflow_systems::shape::Shape;
 use std::path::{Path, PathBuf};
@@ -55,7 +56,7 @@ pub struct Checkpoint {
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
     /// I/O failure.
-    #[error("checkpoint {}: {source}", path.display())]
+    #[error("checkpoint {}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
@@ -73,6 +74,33 @@ pub enum CheckpointError {
 }
 
 impl Checkpoint {
+    /// Why this checkpoint cannot start a run of particles `shape` of `density` in `domain`, if
+    /// it cannot: other particles, centres outside the box, or histories that name particles or
+    /// walls that do not exist.
+    pub fn mismatch(&self, shape: &Shape, density: f64, domain: &Domain) -> Option<String> {
+        if self.particles.is_empty() {
+            return Some("holds no particles".into());
+        }
+        if let Some(p) = self.particles.iter().find(|p| p.shape != *shape) {
+            return Some(format!("its particles are {:?}, the scenario's are {:?}", p.shape, shape));
+        }
+        if self.density != density {
+            return Some(format!("its density is {} kg/m³, the scenario's {density} kg/m³", self.density));
+        }
+        if let Some(p) = self.particles.iter().find(|p| !domain.contains(p.position)) {
+            return Some(format!("a particle centre {} lies outside the scenario's box", p.position));
+        }
+        let n = self.particles.len() as u32;
+        let sorted_pairs = self.pair_history.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1));
+        let sorted_walls = self.wall_history.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1));
+        let pairs_exist = self.pair_history.iter().all(|&(i, j, _)| i < j && j < n);
+        let walls_exist = self.wall_history.iter().all(|&(i, w, _)| i < n && w < 6);
+        if !(sorted_pairs && sorted_walls && pairs_exist && walls_exist) {
+            return Some("its contact histories name particles or walls that do not exist".into());
+        }
+        None
+    }
+
     /// Encode and write atomically to `path`.
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
         let payload = postcard::to_stdvec(self).map_err(|e| CheckpointError::Corrupt {

@@ -3,6 +3,7 @@
 //! run loop, outputs and checkpoints, and the command line.
 
 pub mod atomic;
+pub mod bench;
 pub mod check;
 pub mod checkpoint;
 pub mod error;
@@ -11,6 +12,7 @@ pub mod parse;
 pub mod run;
 pub mod run_log;
 pub mod scenario;
+pub mod segment_overlap;
 pub mod simulation;
 pub mod validate;
 pub mod vtk;

@@ -35,6 +35,23 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Measure DEM throughput (particle-steps per second) from a scenario's initial state.
+    Bench {
+        /// Scenario file (RON); usually one that starts from a settled bed's checkpoint.
+        scenario: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Steps per timed batch.
+        #[arg(long, default_value_t = 200)]
+        steps: u64,
+        /// Timed batches (the median is reported).
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
+        /// Untimed steps before the first batch.
+        #[arg(long, default_value_t = 20)]
+        warmup: u64,
+    },
 }
 
 fn plan(path: &Path) -> Result<RunPlan> {
@@ -70,6 +87,17 @@ fn main() -> ExitCode {
                 out.display()
             );
             println!("final state hash {:016x}", summary.state_hash);
+            Ok(())
+        }),
+        Command::Bench {
+            scenario,
+            threads: t,
+            steps,
+            repeats,
+            warmup,
+        } => plan(&scenario).and_then(|plan| {
+            let report = spheroflow::bench::bench(plan, threads(t)?, warmup, steps, repeats)?;
+            print!("{}", report.render());
             Ok(())
         }),
     };

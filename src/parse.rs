@@ -15,27 +15,53 @@ pub fn read_scenario(path: &Path) -> Result<Scenario, ScenarioError> {
 
 /// Parse scenario text; `path` is only used in messages.
 pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+    if text.trim().is_empty() {
+        return Err(ScenarioError::Syntax {
+            file: path.to_path_buf(),
+            line: 1,
+            column: 1,
+            message: "the file is empty; a scenario starts with `Scenario(`".into(),
+            field: None,
+        });
+    }
     ron::from_str(text).map_err(|e| {
         let (line, column) = (e.span.start.line, e.span.start.col);
+        // Errors about a field name already name it; for the others, say which field the
+        // position sits in.
+        let names_field = matches!(
+            e.code,
+            ron::Error::NoSuchStructField { .. } | ron::Error::MissingStructField { .. } | ron::Error::DuplicateStructField { .. }
+        );
+        let at_end = text[offset_of(text, line, column)..].trim().is_empty();
+        let message = if at_end && !matches!(e.code, ron::Error::MissingStructField { .. }) {
+            format!("the file ends too early ({}): is it truncated?", e.code)
+        } else {
+            e.code.to_string()
+        };
         ScenarioError::Syntax {
             file: path.to_path_buf(),
             line,
             column,
-            message: e.code.to_string(),
-            field: enclosing_field(text, line, column),
+            message,
+            field: if names_field { None } else { enclosing_field(text, line, column) },
         }
     })
+}
+
+/// Byte offset of a 1-based line and column (clamped to the text).
+fn offset_of(text: &str, line: usize, column: usize) -> usize {
+    let line_start: usize = text.split_inclusive('\n').take(line.saturating_sub(1)).map(str::len).sum();
+    let in_line = text[line_start.min(text.len())..]
+        .lines()
+        .next()
+        .map_or(0, |l| l.char_indices().nth(column.saturating_sub(1)).map_or(l.len(), |(i, _)| i));
+    (line_start + in_line).min(text.len())
 }
 
 /// The name of the innermost `name: value` field that contains the given position, found by
 /// scanning back for the nearest `identifier:` at the same nesting depth or above.
 fn enclosing_field(text: &str, line: usize, column: usize) -> Option<String> {
-    let offset: usize = text.split_inclusive('\n').take(line.saturating_sub(1)).map(str::len).sum::<usize>()
-        + text
-            .lines()
-            .nth(line.saturating_sub(1))
-            .map_or(0, |l| l.char_indices().nth(column.saturating_sub(1)).map_or(l.len(), |(i, _)| i));
-    let before = text.get(..offset.min(text.len()))?;
+    let before = text.get(..offset_of(text, line, column))?;
     let bytes = before.as_bytes();
     let mut depth = 0i32;
     let mut k = bytes.len();

@@ -111,7 +111,7 @@ pub fn run(plan: RunPlan, out: &Path, threads: usize, progress: bool) -> Result<
                 steps as f64 * dt,
                 (k * n) as f64 / elapsed
             ));
-            if rest_speed.is_some_and(|v| line.energy.max_speed < v) {
+            if rest_speed.is_some_and(|v| line.energy.rms_speed() < v) {
                 came_to_rest = true;
             }
         }

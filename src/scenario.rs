@@ -34,7 +34,8 @@ pub struct Scenario {
     /// Neighbour-list skin (m).
     #[serde(default = "default_skin")]
     pub neighbour_skin: f64,
-    /// End the run early once every particle is slower than this (m/s), checked at log times.
+    /// End the run early once the root-mean-square particle speed falls below this (m/s),
+    /// checked at log times.
     #[serde(default)]
     pub stop_when_at_rest: Option<f64>,
     /// What is written, and how often.
@@ -60,6 +61,7 @@ pub struct DomainSpec {
 
 /// A particle shape.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum ShapeSpec {
     /// Spherocylinder of total length `length` (L = l + 2R) and width `diameter` (2R), metres.
     /// `length == diameter` is a sphere.
@@ -90,6 +92,7 @@ pub struct ParticleSpec {
 
 /// How the particles are created.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum CreationSpec {
     /// Random non-overlapping insertion with uniformly random orientations.
     RandomInsertion {

@@ -14,7 +14,7 @@ use spheroflow_systems::free_rotor;
 use spheroflow_systems::integrate::Gravity;
 use spheroflow_systems::neighbours::NeighbourList;
 use spheroflow_systems::particle_arrays::ParticleArrays;
-use spheroflow_systems::schedule::{StepBuilder, SystemCatalog};
+use spheroflow_systems::schedule::{PhaseTimings, StepBuilder, SystemCatalog};
 use spheroflow_systems::shape::{MassProperties, Shape};
 use spheroflow_systems::time::{SimulationClock, TimeStep};
 
@@ -91,8 +91,9 @@ pub struct ParticleSnapshot {
 
 impl Simulation {
     /// Build the simulation a plan describes, creating its particles, on `threads` threads.
-    pub fn new(plan: RunPlan, threads: usize) -> Result<Self, SetupError> {
+    pub fn new(mut plan: RunPlan, threads: usize) -> Result<Self, SetupError> {
         let mut history = None;
+        let checked = plan.checkpoint.take();
         let particles: Vec<ParticleInit> = match &plan.scenario.particles.creation {
             CreationSpec::RandomInsertion { count, region, seed } => {
                 let region = region.map(|r| (r.min, r.max)).unwrap_or((plan.domain.min, plan.domain.max));
@@ -118,9 +119,16 @@ impl Simulation {
                 })
                 .collect(),
             CreationSpec::Checkpoint { path } => {
-                let path = plan.base_dir().join(path);
-                let checkpoint = Checkpoint::read(&path)?;
-                check_matches(&checkpoint, &plan, &path.display().to_string())?;
+                let checkpoint = match checked {
+                    Some(c) => c,
+                    None => Checkpoint::read(&plan.base_dir().join(path))?,
+                };
+                if let Some(reason) = checkpoint.mismatch(&plan.shape, plan.scenario.particles.density, &plan.domain) {
+                    return Err(SetupError::Mismatch {
+                        path: path.display().to_string(),
+                        reason,
+                    });
+                }
                 history = Some((checkpoint.pair_history, checkpoint.wall_history));
                 checkpoint
                     .particles
@@ -186,9 +194,7 @@ impl Simulation {
                 })
                 .collect::<Vec<_>>(),
         );
-        let (mut schedule, catalog) = StepBuilder::new().finish();
-        schedule.initialize(&mut world).expect("the step graph has no cycles");
-        world.insert_resource(catalog.clone());
+        let (schedule, catalog) = Self::build_schedule(&mut world, false);
         Ok(Self {
             world,
             schedule,
@@ -196,6 +202,20 @@ impl Simulation {
             plan,
             pool,
         })
+    }
+
+    fn build_schedule(world: &mut World, timed: bool) -> (Schedule, SystemCatalog) {
+        let builder = StepBuilder::new();
+        let (mut schedule, catalog) = if timed { builder.with_timings() } else { builder }.finish();
+        schedule.initialize(world).expect("the step graph has no cycles");
+        world.insert_resource(catalog.clone());
+        (schedule, catalog)
+    }
+
+    /// Time every phase of the step into the [`PhaseTimings`] resource from now on.
+    pub fn enable_timings(&mut self) {
+        self.world.insert_resource(PhaseTimings::default());
+        (self.schedule, self.catalog) = Self::build_schedule(&mut self.world, true);
     }
 
     /// Advance one DEM step.
@@ -275,7 +295,7 @@ impl Simulation {
 
     /// The complete state as a checkpoint.
     pub fn checkpoint(&mut self) -> Checkpoint {
-        let particles = self
+        let particles: Vec<ParticleRecord> = self
             .snapshot()
             .iter()
             .map(|p| ParticleRecord {
@@ -287,7 +307,15 @@ impl Simulation {
                 contact: p.contact,
             })
             .collect();
-        let (pair_history, wall_history) = self.world.resource::<NeighbourList>().export_history();
+        let arrays = self.world.resource::<ParticleArrays>();
+        let identity: Vec<u32>;
+        let order = if arrays.order.len() == particles.len() {
+            &arrays.order
+        } else {
+            identity = (0..particles.len() as u32).collect();
+            &identity
+        };
+        let (pair_history, wall_history) = self.world.resource::<NeighbourList>().export_history(order);
         Checkpoint {
             step: self.step_count(),
             time_step: self.plan.scenario.time_step,
@@ -310,42 +338,4 @@ impl ParticleInit {
             contact: ContactForce::default(),
         }
     }
-}
-
-/// Refuse a checkpoint whose particles differ from the scenario's or whose histories are invalid.
-fn check_matches(c: &Checkpoint, plan: &RunPlan, path: &str) -> Result<(), SetupError> {
-    let mismatch = |reason: String| SetupError::Mismatch {
-        path: path.to_string(),
-        reason,
-    };
-    if c.particles.is_empty() {
-        return Err(mismatch("holds no particles".into()));
-    }
-    if let Some(p) = c.particles.iter().find(|p| p.shape != plan.shape) {
-        return Err(mismatch(format!(
-            "its particles are {:?}, the scenario's are {:?}",
-            p.shape, plan.shape
-        )));
-    }
-    if c.density != plan.scenario.particles.density {
-        return Err(mismatch(format!(
-            "its density is {} kg/m³, the scenario's {} kg/m³",
-            c.density, plan.scenario.particles.density
-        )));
-    }
-    if let Some(p) = c.particles.iter().find(|p| !plan.domain.contains(p.position)) {
-        return Err(mismatch(format!(
-            "a particle centre {} lies outside the scenario's box",
-            p.position
-        )));
-    }
-    let n = c.particles.len() as u32;
-    let pairs_ok =
-        c.pair_history.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1)) && c.pair_history.iter().all(|&(i, j, _)| i < j && j < n);
-    let walls_ok =
-        c.wall_history.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1)) && c.wall_history.iter().all(|&(i, w, _)| i < n && w < 6);
-    if !(pairs_ok && walls_ok) {
-        return Err(mismatch("its contact histories name particles or walls that do not exist".into()));
-    }
-    Ok(())
 }

@@ -1,8 +1,10 @@
 //! Checks every scenario value against its physical and numerical limits before a run, and
 //! resolves the derived numbers (mass, inertia, damping, collision time) the run uses.
 
+use crate::checkpoint::Checkpoint;
 use crate::error::{Problem, ScenarioError};
 use crate::scenario::{ContactSpec, CreationSpec, Scenario, ShapeSpec};
+use crate::segment_overlap::overlapping_pair;
 use glam::DVec3;
 use spheroflow_systems::contact::ContactLaws;
 use spheroflow_systems::contact_law::ContactLaw;
@@ -13,9 +15,10 @@ use std::path::{Path, PathBuf};
 /// Fewest DEM steps allowed per particle–particle collision (SPEC §2).
 pub const MIN_STEPS_PER_COLLISION: f64 = 10.0;
 
-/// Largest solids fraction random sequential insertion is asked to reach: beyond about this
-/// loading random insertion of rods of aspect ratio ≤ 4 stalls (its jamming limit is near 0.3–0.4).
-pub const MAX_INSERTION_FRACTION: f64 = 0.3;
+/// Largest solids fraction random sequential insertion is asked to reach. Random sequential
+/// addition of aspect-ratio-4 rods jams near 0.3 in a large box and earlier in a small one, where
+/// the walls exclude more; beyond 0.25 it is no longer worth trying.
+pub const MAX_INSERTION_FRACTION: f64 = 0.25;
 
 /// A scenario with its derived numbers, ready to build a world from.
 #[derive(Clone, Debug)]
@@ -34,6 +37,8 @@ pub struct RunPlan {
     pub laws: ContactLaws,
     /// Number of DEM steps to `end_time`.
     pub steps: u64,
+    /// The initial checkpoint, read and checked, when the particles come from one.
+    pub checkpoint: Option<Checkpoint>,
 }
 
 impl RunPlan {
@@ -126,11 +131,14 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
     let mut checks = Checks::default();
     let size_ok = checks.positive_vector("domain.size", scenario.domain.size);
 
-    let (length, diameter) = match scenario.particles.shape {
-        ShapeSpec::Spherocylinder { length, diameter } => (length, diameter),
-        ShapeSpec::Sphere { diameter } => (diameter, diameter),
+    let (length, diameter, mut shape_ok) = match scenario.particles.shape {
+        ShapeSpec::Spherocylinder { length, diameter } => (
+            length,
+            diameter,
+            checks.positive("particles.shape.diameter", diameter) & checks.positive("particles.shape.length", length),
+        ),
+        ShapeSpec::Sphere { diameter } => (diameter, diameter, checks.positive("particles.shape.diameter", diameter)),
     };
-    let mut shape_ok = checks.positive("particles.shape.diameter", diameter) & checks.positive("particles.shape.length", length);
     if shape_ok && length < diameter {
         checks.refuse(
             "particles.shape.length",
@@ -141,11 +149,11 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
     }
     let density_ok = checks.positive("particles.density", scenario.particles.density);
     let shape = Shape::from_length_and_diameter(length, diameter);
-    if size_ok && shape_ok && scenario.domain.size.min_element() < length {
+    if size_ok && shape_ok && scenario.domain.size.min_element() < diameter {
         checks.refuse(
             "domain.size",
             scenario.domain.size,
-            format!("the box must be at least one particle length ({length} m) in every direction"),
+            format!("the box must be at least one particle diameter ({diameter} m) in every direction"),
         );
     }
 
@@ -204,8 +212,9 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
             );
         }
     }
+    let mut checkpoint = None;
     if size_ok && shape_ok {
-        check_creation(&mut checks, &scenario, &shape, &domain);
+        checkpoint = check_creation(&mut checks, &scenario, &shape, &domain, file.parent().unwrap_or(Path::new(".")));
     }
 
     if !checks.0.is_empty() {
@@ -223,31 +232,45 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
         domain,
         laws,
         steps,
+        checkpoint,
     })
 }
 
-fn check_creation(checks: &mut Checks, scenario: &Scenario, shape: &Shape, domain: &Domain) {
+/// Check how the particles are created; returns the initial checkpoint when there is one.
+fn check_creation(checks: &mut Checks, scenario: &Scenario, shape: &Shape, domain: &Domain, base: &Path) -> Option<Checkpoint> {
     match &scenario.particles.creation {
         CreationSpec::RandomInsertion { count, region, .. } => {
             if *count == 0 {
                 checks.refuse("particles.creation.count", count, "must be at least 1");
             }
             let region = region.map(|r| (r.min, r.max)).unwrap_or((domain.min, domain.max));
-            if !(region.0.is_finite() && region.1.is_finite() && region.1.cmpgt(region.0).all()) {
-                checks.refuse(
-                    "particles.creation.region",
-                    format!("{} .. {}", region.0, region.1),
-                    "max must exceed min in every component",
-                );
-                return;
+            let shown = format!("{} .. {}", region.0, region.1);
+            if !(region.0.is_finite() && region.1.is_finite() && region.1.cmpge(region.0).all()) {
+                checks.refuse("particles.creation.region", shown, "max must not be below min in any component");
+                return None;
             }
             if !(domain.contains(region.0) && domain.contains(region.1)) {
                 checks.refuse(
                     "particles.creation.region",
-                    format!("{} .. {}", region.0, region.1),
+                    shown,
                     format!("must lie inside the box {} .. {}", domain.min, domain.max),
                 );
-                return;
+                return None;
+            }
+            // A centre closer than R to a wall leaves the particle sticking out of the box.
+            let r = shape.radius;
+            if let Some(a) = (0..3).find(|&a| region.1[a] < domain.min[a] + r || region.0[a] > domain.max[a] - r) {
+                checks.refuse(
+                    "particles.creation.region",
+                    shown,
+                    format!(
+                        "no centre in it keeps the particle inside the box along {}: centres must lie in [{}, {}]",
+                        ["x", "y", "z"][a],
+                        domain.min[a] + r,
+                        domain.max[a] - r
+                    ),
+                );
+                return None;
             }
             let volume = (region.1 - region.0).element_product();
             let fraction = *count as f64 * shape.volume() / volume;
@@ -263,22 +286,23 @@ fn check_creation(checks: &mut Checks, scenario: &Scenario, shape: &Shape, domai
                     ),
                 );
             }
+            None
         }
         CreationSpec::Explicit { particles } => {
             if particles.is_empty() {
                 checks.refuse("particles.creation.particles", "[]", "must list at least one particle");
             }
+            let mut placed = Vec::with_capacity(particles.len());
             for (k, p) in particles.iter().enumerate() {
                 let field = format!("particles.creation.particles[{k}]");
                 if !(p.position.is_finite() && p.velocity.is_finite() && p.angular_velocity.is_finite()) {
                     checks.refuse(&field, format!("{p:?}"), "position, velocity and angular_velocity must be finite");
                     continue;
                 }
-                if !(p.axis.is_finite() && p.axis.length() > 0.0) {
-                    checks.refuse(&format!("{field}.axis"), p.axis, "must be a non-zero finite vector");
+                let Some(u) = p.axis.try_normalize() else {
+                    checks.refuse(&format!("{field}.axis"), p.axis, "must be a non-zero vector of finite length");
                     continue;
-                }
-                let u = p.axis.normalize();
+                };
                 let ends = [p.position - shape.half_shaft() * u, p.position + shape.half_shaft() * u];
                 let inside = ends
                     .iter()
@@ -290,8 +314,35 @@ fn check_creation(checks: &mut Checks, scenario: &Scenario, shape: &Shape, domai
                         format!("the particle must lie wholly inside the box {} .. {}", domain.min, domain.max),
                     );
                 }
+                placed.push((k, p.position, u));
+            }
+            if let Some((a, b, overlap)) = overlapping_pair(&placed, shape) {
+                checks.refuse(
+                    &format!("particles.creation.particles[{b}]"),
+                    format!("{}", particles[b].position),
+                    format!(
+                        "overlaps particle {a} by {overlap:.3e} m; particles may not start overlapping by more than 1 % of their width ({:.3e} m)",
+                        0.01 * shape.width()
+                    ),
+                );
+            }
+            None
+        }
+        CreationSpec::Checkpoint { path } => {
+            let full = base.join(path);
+            match Checkpoint::read(&full) {
+                Err(e) => {
+                    checks.refuse("particles.creation.path", path.display(), format!("{:#}", anyhow::Error::from(e)));
+                    None
+                }
+                Ok(c) => match c.mismatch(shape, scenario.particles.density, domain) {
+                    Some(reason) => {
+                        checks.refuse("particles.creation.path", path.display(), reason);
+                        None
+                    }
+                    None => Some(c),
+                },
             }
         }
-        CreationSpec::Checkpoint { .. } => {}
     }
 }

@@ -17,8 +17,19 @@ impl Pose {
     /// Unit axis vector `u = q ẑ q*` in the lab frame.
     #[inline]
     pub fn axis(&self) -> DVec3 {
-        self.orientation * DVec3::Z
+        axis_of(self.orientation)
     }
+}
+
+/// The lab-frame image of the body z axis, `q ẑ q*`, written out for a unit quaternion
+/// `q = (x, y, z, w)`: `(2(xz + wy), 2(yz − wx), 1 − 2(x² + y²))`.
+#[inline]
+pub fn axis_of(q: DQuat) -> DVec3 {
+    DVec3::new(
+        2.0 * (q.x * q.z + q.w * q.y),
+        2.0 * (q.y * q.z - q.w * q.x),
+        1.0 - 2.0 * (q.x * q.x + q.y * q.y),
+    )
 }
 
 /// Translational velocity `v_p` and angular velocity `ω` (lab frame).

@@ -12,7 +12,7 @@ use crate::components::ContactForce;
 use crate::contact_law::{ContactHistory, ContactKinematics, ContactLaw};
 use crate::domain::Domain;
 use crate::neighbours::{NeighbourList, WallHistory};
-use crate::particle_arrays::{ParticleArrays, ParticleState};
+use crate::particle_arrays::{ParticleArrays, ParticleGeometry, ParticleMotion};
 use crate::segment::closest_points;
 use crate::time::TimeStep;
 use bevy_ecs::prelude::*;
@@ -73,9 +73,18 @@ fn rolling_radius(ri: f64, rj: f64) -> f64 {
     2.0 * ri * rj / (ri + rj)
 }
 
-/// Contact between particles `a` and `b` (closest points of their axes).
+/// Contact between particles `a` and `b` (closest points of their axes). The motion arrays are
+/// only read for touching pairs.
 #[inline]
-fn particle_pair(law: &ContactLaw, a: &ParticleState, b: &ParticleState, history: &mut ContactHistory, dt: f64) -> PairForce {
+fn particle_pair(
+    law: &ContactLaw,
+    a: &ParticleGeometry,
+    b: &ParticleGeometry,
+    motion: &[ParticleMotion],
+    (ia, ib): (usize, usize),
+    history: &mut ContactHistory,
+    dt: f64,
+) -> PairForce {
     let cp = closest_points(a.position, a.axis, a.half_shaft, b.position, b.axis, b.half_shaft);
     let reach = a.radius + b.radius;
     let d2 = cp.separation.length_squared();
@@ -83,20 +92,20 @@ fn particle_pair(law: &ContactLaw, a: &ParticleState, b: &ParticleState, history
         *history = ContactHistory::default();
         return PairForce::default();
     }
+    let (ma, mb) = (&motion[ia], &motion[ib]);
     let d = d2.sqrt();
     let n = cp.separation / d;
     let s_a = a.position + cp.lambda * a.axis;
-    let s_b = a.position + cp.lambda * a.axis + cp.separation;
-    // Midway between the surface points s_a + R_a n and s_b − R_b n.
-    let contact = 0.5 * (s_a + s_b + (a.radius - b.radius) * n);
+    // Midway between the surface points s_a + R_a n and s_b − R_b n, with s_b = s_a + d n.
+    let contact = s_a + (0.5 * (d + a.radius - b.radius)) * n;
     let arm_a = contact - a.position;
     let arm_b = contact - b.position;
     let kinematics = ContactKinematics {
         normal: n,
         overlap: reach - d,
-        relative_velocity: (a.velocity + a.angular_velocity.cross(arm_a)) - (b.velocity + b.angular_velocity.cross(arm_b)),
-        relative_spin: a.angular_velocity - b.angular_velocity,
-        reduced_mass: a.mass * b.mass / (a.mass + b.mass),
+        relative_velocity: (ma.velocity + ma.angular_velocity.cross(arm_a)) - (mb.velocity + mb.angular_velocity.cross(arm_b)),
+        relative_spin: ma.angular_velocity - mb.angular_velocity,
+        reduced_mass: ma.mass * mb.mass / (ma.mass + mb.mass),
         rolling_radius: rolling_radius(a.radius, b.radius),
     };
     let r = law.respond(&kinematics, history, dt);
@@ -111,7 +120,14 @@ fn particle_pair(law: &ContactLaw, a: &ParticleState, b: &ParticleState, history
 
 /// Contacts of particle `a`'s end spheres with one wall.
 #[inline]
-fn wall_pair(law: &ContactLaw, a: &ParticleState, wall: &crate::domain::Wall, history: &mut WallHistory, dt: f64) -> PairForce {
+fn wall_pair(
+    law: &ContactLaw,
+    a: &ParticleGeometry,
+    ma: &ParticleMotion,
+    wall: &crate::domain::Wall,
+    history: &mut WallHistory,
+    dt: f64,
+) -> PairForce {
     let inward = wall.inward_normal();
     let mut out = PairForce::default();
     // A sphere's two ends coincide: it has one end only.
@@ -129,9 +145,9 @@ fn wall_pair(law: &ContactLaw, a: &ParticleState, wall: &crate::domain::Wall, hi
         let kinematics = ContactKinematics {
             normal: -inward,
             overlap: a.radius - d,
-            relative_velocity: a.velocity + a.angular_velocity.cross(arm),
-            relative_spin: a.angular_velocity,
-            reduced_mass: a.mass,
+            relative_velocity: ma.velocity + ma.angular_velocity.cross(arm),
+            relative_spin: ma.angular_velocity,
+            reduced_mass: ma.mass,
             rolling_radius: a.radius,
         };
         let r = law.respond(&kinematics, &mut history[slot], dt);
@@ -153,7 +169,7 @@ pub fn compute_contacts(
     mut results: ResMut<ContactResults>,
     mut forces: Query<&mut ContactForce>,
 ) {
-    let states = &arrays.states;
+    let (geometry, motion) = (&arrays.geometry[..], &arrays.motion[..]);
     let dt = step.dt;
     let list = list.as_mut();
     let results = results.as_mut();
@@ -164,7 +180,8 @@ pub fn compute_contacts(
         .into_par_iter()
         .with_min_len(256)
         .for_each(|(p, h, out)| {
-            *out = particle_pair(&law, &states[p.first as usize], &states[p.second as usize], h, dt);
+            let (i, j) = (p.first as usize, p.second as usize);
+            *out = particle_pair(&law, &geometry[i], &geometry[j], motion, (i, j), h, dt);
         });
     let walls = domain.walls();
     let wall_law = laws.wall;
@@ -172,17 +189,19 @@ pub fn compute_contacts(
         .into_par_iter()
         .with_min_len(256)
         .for_each(|(p, h, out)| {
-            *out = wall_pair(&wall_law, &states[p.particle as usize], &walls[p.wall as usize], h, dt);
+            let i = p.particle as usize;
+            *out = wall_pair(&wall_law, &geometry[i], &motion[i], &walls[p.wall as usize], h, dt);
         });
 
     let list = &*list;
     let results = &*results;
+    let rank = &arrays.rank;
     let mut offset = 0;
     for mut chunk in forces.contiguous_iter_mut().expect("contact forces are table-stored") {
         let slice = chunk.bypass_change_detection();
         let len = slice.len();
         slice.par_iter_mut().enumerate().with_min_len(256).for_each(|(k, out)| {
-            let i = offset + k;
+            let i = rank[offset + k] as usize;
             let mut force = DVec3::ZERO;
             let mut torque = DVec3::ZERO;
             for pf in &results.pairs[list.first_offsets[i] as usize..list.first_offsets[i + 1] as usize] {

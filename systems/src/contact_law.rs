@@ -33,8 +33,12 @@ impl NormalDamping {
                 -ln / (PI * PI + ln * ln).sqrt()
             }
             Self::ExactRestitution => {
-                // clamped_restitution decreases monotonically from 1 (ζ = 0) to 0 (ζ → 1).
-                let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+                // clamped_restitution decreases monotonically from 1 (ζ = 0) towards 0 (ζ → ∞).
+                let mut hi = 1.0_f64;
+                while clamped_restitution(hi) > e {
+                    hi *= 2.0;
+                }
+                let mut lo = 0.0_f64;
                 for _ in 0..200 {
                     let mid = 0.5 * (lo + hi);
                     if clamped_restitution(mid) > e {
@@ -50,11 +54,19 @@ impl NormalDamping {
 }
 
 /// Restitution of one head-on contact of the clamped linear spring–dashpot with damping ratio
-/// `ζ < 1`: the force vanishes at phase `θ = acos(2ζ² − 1)` of the damped oscillation, where the
-/// separation speed is `v₀ exp(−ζθ/√(1 − ζ²))` (Schwager & Pöschel 2007).
+/// `ζ` (Schwager & Pöschel 2007). Under-damped (`ζ < 1`): the force vanishes at phase
+/// `θ = acos(2ζ² − 1)` of the damped oscillation, where the separation speed is
+/// `v₀ exp(−ζθ/√(1 − ζ²))`. Over-damped (`ζ > 1`): likewise with `θ = acosh(2ζ² − 1)` and
+/// `√(ζ² − 1)`. Both tend to `e⁻²` at `ζ = 1`.
 pub fn clamped_restitution(zeta: f64) -> f64 {
-    let s = (1.0 - zeta * zeta).sqrt();
-    (-zeta * (2.0 * zeta * zeta - 1.0).acos() / s).exp()
+    let z2 = zeta * zeta;
+    if (z2 - 1.0).abs() < 1e-12 {
+        (-2.0_f64).exp()
+    } else if zeta < 1.0 {
+        (-zeta * (2.0 * z2 - 1.0).acos() / (1.0 - z2).sqrt()).exp()
+    } else {
+        (-zeta * (2.0 * z2 - 1.0).acosh() / (z2 - 1.0).sqrt()).exp()
+    }
 }
 
 /// Rolling-friction model (SPEC §2).
@@ -202,7 +214,7 @@ mod tests {
     /// `x'' = −max(x + 2ζx', 0)` (ω₀ = 1) with a fine RK4 step; the step error bounds 1e-6.
     #[test]
     fn clamped_restitution_matches_direct_integration() {
-        for &zeta in &[0.05, 0.2594, 0.45, 0.7, 0.9] {
+        for &zeta in &[0.05, 0.2594, 0.45, 0.7, 0.9, 1.5, 3.0] {
             let (mut x, mut v, h) = (0.0_f64, 1.0_f64, 1e-5);
             let acc = |x: f64, v: f64| -(x + 2.0 * zeta * v).max(0.0);
             loop {
@@ -229,9 +241,13 @@ mod tests {
     /// restitution; the logarithmic decrement gives ζ = 0.2594 for e = 0.43 (SPEC's formula).
     #[test]
     fn damping_ratio_inverts_restitution() {
-        for &e in &[0.1, 0.43, 0.8, 0.99] {
+        for &e in &[0.01, 0.1, 0.43, 0.8, 0.99] {
             let z = NormalDamping::ExactRestitution.damping_ratio(e);
-            assert!((clamped_restitution(z) - e).abs() < 1e-12);
+            assert!(
+                (clamped_restitution(z) - e).abs() < 1e-12,
+                "e = {e}: ζ = {z}, e(ζ) = {}",
+                clamped_restitution(z)
+            );
         }
         let z = NormalDamping::LogarithmicDecrement.damping_ratio(0.43);
         assert!((z - 0.259445).abs() < 1e-6);

@@ -16,6 +16,8 @@ pub struct BedEnergy {
     pub potential: f64,
     /// Largest particle speed (m/s).
     pub max_speed: f64,
+    /// Total mass (kg).
+    pub mass: f64,
     /// Number of particles.
     pub count: usize,
 }
@@ -30,9 +32,19 @@ impl BedEnergy {
             e.rotational += 0.5 * momentum.0.dot(velocity.angular);
             e.potential -= mass.mass * g.dot(pose.position);
             e.max_speed = e.max_speed.max(velocity.linear.length());
+            e.mass += mass.mass;
             e.count += 1;
         }
         e
+    }
+
+    /// Root-mean-square speed, mass-weighted: `√(2 E_trans / Σm)` (m/s).
+    pub fn rms_speed(&self) -> f64 {
+        if self.mass > 0.0 {
+            (2.0 * self.translational / self.mass).sqrt()
+        } else {
+            0.0
+        }
     }
 
     /// Total kinetic energy (J).

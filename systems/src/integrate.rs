@@ -62,7 +62,7 @@ fn for_each_particle(
 pub fn integrate_first_half(mut particles: MotionQuery, step: Res<TimeStep>, gravity: Res<Gravity>) {
     let (dt, g) = (step.dt, gravity.0);
     for_each_particle(&mut particles, |pose, velocity, momentum, mass, force, torque| {
-        velocity.linear += (force / mass.mass + g) * (0.5 * dt);
+        velocity.linear += (force * mass.inverse_mass + g) * (0.5 * dt);
         pose.position += velocity.linear * dt;
         momentum.0 += torque * (0.5 * dt);
         pose.orientation = free_rotor::rotate(pose.orientation, momentum.0, mass, dt);
@@ -74,7 +74,7 @@ pub fn integrate_first_half(mut particles: MotionQuery, step: Res<TimeStep>, gra
 pub fn integrate_second_half(mut particles: MotionQuery, step: Res<TimeStep>, gravity: Res<Gravity>) {
     let (dt, g) = (step.dt, gravity.0);
     for_each_particle(&mut particles, |pose, velocity, momentum, mass, force, torque| {
-        velocity.linear += (force / mass.mass + g) * (0.5 * dt);
+        velocity.linear += (force * mass.inverse_mass + g) * (0.5 * dt);
         momentum.0 += torque * (0.5 * dt);
         velocity.angular = free_rotor::angular_velocity(pose.orientation, momentum.0, mass);
     });

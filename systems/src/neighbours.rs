@@ -8,11 +8,13 @@
 //!
 //! The build bins particle centres in cells no smaller than `L_max + skin` (the largest centre
 //! distance of a listed pair), so each particle only looks at the 27 cells around its own: the
-//! cost grows linearly with the number of particles.
+//! cost grows linearly with the number of particles. Each build also puts the particle arrays in
+//! cell order, so that neighbours are close in memory; histories are carried across that
+//! renumbering.
 
 use crate::contact_law::ContactHistory;
 use crate::domain::{Domain, Wall};
-use crate::particle_arrays::{ParticleArrays, ParticleState};
+use crate::particle_arrays::{ParticleArrays, ParticleGeometry};
 use crate::segment::closest_points;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
@@ -106,29 +108,47 @@ impl NeighbourList {
     }
 
     /// Whether some axis point may have moved by more than half the skin since the last build.
-    pub fn needs_rebuild(&self, states: &[ParticleState]) -> bool {
+    pub fn needs_rebuild(&self, states: &[ParticleGeometry]) -> bool {
         if states.len() != self.reference_position.len() || self.builds == 0 {
             return true;
         }
         let half_skin = 0.5 * self.skin;
+        let half_skin2 = half_skin * half_skin;
         states
             .par_iter()
             .zip(self.reference_position.par_iter().zip(self.reference_axis.par_iter()))
-            .any(|(s, (r0, u0))| (s.position - *r0).length() + s.half_shaft * (s.axis - *u0).length() > half_skin)
+            .with_min_len(1024)
+            .any(|(s, (r0, u0))| {
+                let (dr2, du2) = (
+                    (s.position - *r0).length_squared(),
+                    s.half_shaft * s.half_shaft * (s.axis - *u0).length_squared(),
+                );
+                // (a + b)² ≤ 2(a² + b²): below half of (skin/2)² the exact test cannot fail.
+                dr2 + du2 > 0.5 * half_skin2 && dr2.sqrt() + du2.sqrt() > half_skin
+            })
     }
 
-    /// Rebuild the list for `states` inside `domain`, carrying over the histories of pairs that
-    /// stay listed.
-    pub fn rebuild(&mut self, states: &[ParticleState], domain: &Domain) {
-        let n = states.len();
+    /// Rebuild the list inside `domain`, renumbering the particle arrays in cell order and
+    /// carrying over the histories of pairs that stay listed.
+    pub fn rebuild(&mut self, arrays: &mut ParticleArrays, domain: &Domain) {
+        let n = arrays.len();
         let same_particles = n == self.reference_position.len();
-        let reach = states.iter().map(|s| 2.0 * (s.half_shaft + s.radius)).fold(0.0, f64::max) + self.skin;
+        let reach = arrays.geometry.iter().map(|s| 2.0 * (s.half_shaft + s.radius)).fold(0.0, f64::max) + self.skin;
         let grid = CellGrid::new(domain, reach);
-        self.bin(states, &grid);
+        self.bin(&arrays.geometry, &grid);
+        // Renumber in cell order: new index k is old index cell_members[k].
+        let permutation = std::mem::take(&mut self.cell_members);
+        let (old_pairs, old_history, old_walls, old_wall_history) = if same_particles {
+            self.renumbered_history(&permutation)
+        } else {
+            Default::default()
+        };
+        arrays.permute(&permutation);
+        self.cell_of = permutation.iter().map(|&p| self.cell_of[p as usize]).collect();
+        self.cell_members = (0..n as u32).collect();
+        let old_offsets = offsets(n, old_pairs.iter().map(|p| p.first));
+        let states = &arrays.geometry[..];
 
-        let old_pairs = std::mem::take(&mut self.pairs);
-        let old_history = std::mem::take(&mut self.pair_history);
-        let old_offsets = std::mem::take(&mut self.first_offsets);
         let skin = self.skin;
         let chunks: Vec<(Vec<ParticlePair>, Vec<ContactHistory>)> = (0..n.div_ceil(BUILD_CHUNK))
             .into_par_iter()
@@ -140,20 +160,16 @@ impl NeighbourList {
                     partners.clear();
                     self.partners_of(i, states, &grid, skin, &mut partners);
                     partners.sort_unstable();
+                    let range = old_offsets[i] as usize..old_offsets[i + 1] as usize;
                     for &j in &partners {
                         let pair = ParticlePair {
                             first: i as u32,
                             second: j,
                         };
-                        let carried = if same_particles {
-                            let range = old_offsets[i] as usize..old_offsets[i + 1] as usize;
-                            old_pairs[range.clone()]
-                                .binary_search(&pair)
-                                .map(|k| old_history[range.start + k])
-                                .unwrap_or_default()
-                        } else {
-                            ContactHistory::default()
-                        };
+                        let carried = old_pairs[range.clone()]
+                            .binary_search(&pair)
+                            .map(|k| old_history[range.start + k])
+                            .unwrap_or_default();
                         pairs.push(pair);
                         history.push(carried);
                     }
@@ -161,20 +177,66 @@ impl NeighbourList {
                 (pairs, history)
             })
             .collect();
+        self.pairs.clear();
+        self.pair_history.clear();
         for (pairs, history) in chunks {
             self.pairs.extend(pairs);
             self.pair_history.extend(history);
         }
         self.first_offsets = offsets(n, self.pairs.iter().map(|p| p.first));
         self.index_second_roles(n);
-        self.rebuild_walls(states, domain, same_particles);
+        self.rebuild_walls(states, domain, &old_walls, &old_wall_history);
         self.reference_position = states.iter().map(|s| s.position).collect();
         self.reference_axis = states.iter().map(|s| s.axis).collect();
         self.builds += 1;
     }
 
+    /// The non-zero histories, renumbered so that old index `permutation[k]` becomes `k`, sorted.
+    fn renumbered_history(&self, permutation: &[u32]) -> (Vec<ParticlePair>, Vec<ContactHistory>, Vec<WallPair>, Vec<WallHistory>) {
+        let mut inverse = vec![0u32; permutation.len()];
+        for (k, &p) in permutation.iter().enumerate() {
+            inverse[p as usize] = k as u32;
+        }
+        let mut pairs: Vec<(ParticlePair, ContactHistory)> = self
+            .pairs
+            .iter()
+            .zip(&self.pair_history)
+            .filter(|(_, h)| **h != ContactHistory::default())
+            .map(|(p, h)| {
+                let (a, b) = (inverse[p.first as usize], inverse[p.second as usize]);
+                (
+                    ParticlePair {
+                        first: a.min(b),
+                        second: a.max(b),
+                    },
+                    *h,
+                )
+            })
+            .collect();
+        pairs.sort_unstable_by_key(|(p, _)| *p);
+        let mut walls: Vec<(WallPair, WallHistory)> = self
+            .wall_pairs
+            .iter()
+            .zip(&self.wall_history)
+            .filter(|(_, h)| **h != WallHistory::default())
+            .map(|(p, h)| {
+                (
+                    WallPair {
+                        particle: inverse[p.particle as usize],
+                        wall: p.wall,
+                    },
+                    *h,
+                )
+            })
+            .collect();
+        walls.sort_unstable_by_key(|(p, _)| *p);
+        let (pairs, history) = pairs.into_iter().unzip();
+        let (walls, wall_history) = walls.into_iter().unzip();
+        (pairs, history, walls, wall_history)
+    }
+
     /// Sort particle indices into the cells of `grid` (counting sort, deterministic).
-    fn bin(&mut self, states: &[ParticleState], grid: &CellGrid) {
+    fn bin(&mut self, states: &[ParticleGeometry], grid: &CellGrid) {
         self.cell_of.clear();
         self.cell_of.extend(states.iter().map(|s| grid.cell_index(s.position)));
         self.cell_start.clear();
@@ -195,7 +257,7 @@ impl NeighbourList {
     }
 
     /// Particles `j > i` whose axes come within `R_i + R_j + skin` of particle `i`'s axis.
-    fn partners_of(&self, i: usize, states: &[ParticleState], grid: &CellGrid, skin: f64, out: &mut Vec<u32>) {
+    fn partners_of(&self, i: usize, states: &[ParticleGeometry], grid: &CellGrid, skin: f64, out: &mut Vec<u32>) {
         let si = &states[i];
         let [cx, cy, cz] = grid.cell_coords(self.cell_of[i]);
         for z in cz.saturating_sub(1)..=(cz + 1).min(grid.dims[2] - 1) {
@@ -242,11 +304,12 @@ impl NeighbourList {
         }
     }
 
-    /// List the walls within `R + skin` of either end sphere of each particle.
-    fn rebuild_walls(&mut self, states: &[ParticleState], domain: &Domain, same_particles: bool) {
+    /// List the walls within `R + skin` of either end sphere of each particle, carrying over the
+    /// (renumbered, sorted) old wall histories.
+    fn rebuild_walls(&mut self, states: &[ParticleGeometry], domain: &Domain, old_pairs: &[WallPair], old_history: &[WallHistory]) {
         let walls = domain.walls();
-        let old_pairs = std::mem::take(&mut self.wall_pairs);
-        let old_history = std::mem::take(&mut self.wall_history);
+        self.wall_pairs.clear();
+        self.wall_history.clear();
         for (i, s) in states.iter().enumerate() {
             for (w, wall) in walls.iter().enumerate() {
                 if end_distance(wall, s) < s.radius + self.skin {
@@ -254,15 +317,7 @@ impl NeighbourList {
                         particle: i as u32,
                         wall: w as u8,
                     };
-                    let carried = if same_particles {
-                        let range = self.wall_offsets[i] as usize..self.wall_offsets[i + 1] as usize;
-                        old_pairs[range.clone()]
-                            .binary_search(&pair)
-                            .map(|k| old_history[range.start + k])
-                            .unwrap_or_default()
-                    } else {
-                        WallHistory::default()
-                    };
+                    let carried = old_pairs.binary_search(&pair).map(|k| old_history[k]).unwrap_or_default();
                     self.wall_pairs.push(pair);
                     self.wall_history.push(carried);
                 }
@@ -274,7 +329,7 @@ impl NeighbourList {
 
 /// Smallest distance of the two end-sphere centres `r ± (l/2) u` from a wall.
 #[inline]
-fn end_distance(wall: &Wall, s: &ParticleState) -> f64 {
+fn end_distance(wall: &Wall, s: &ParticleGeometry) -> f64 {
     wall.distance(s.position) - s.half_shaft * wall.inward_normal().dot(s.axis).abs()
 }
 
@@ -344,39 +399,45 @@ impl CellGrid {
 }
 
 /// Rebuild the neighbour list when the skin criterion (or a change of particle count) says so.
-pub fn update_neighbours(arrays: Res<ParticleArrays>, domain: Res<Domain>, mut list: ResMut<NeighbourList>) {
-    if list.needs_rebuild(&arrays.states) {
-        list.rebuild(&arrays.states, &domain);
+pub fn update_neighbours(mut arrays: ResMut<ParticleArrays>, domain: Res<Domain>, mut list: ResMut<NeighbourList>) {
+    if list.needs_rebuild(&arrays.geometry) {
+        list.rebuild(&mut arrays, &domain);
     }
 }
 
 /// Histories of touching contacts, for checkpoints: `(first, second, history)` of particle pairs
-/// and `(particle, wall, history)` of wall pairs, in list order. Untouched pairs carry nothing.
+/// (`first < second`) and `(particle, wall, history)` of wall pairs, by query row, sorted.
+/// Untouched pairs carry nothing.
 pub type HistoryExport = (Vec<(u32, u32, ContactHistory)>, Vec<(u32, u8, WallHistory)>);
 
 impl NeighbourList {
-    /// The histories worth keeping (non-zero ones).
-    pub fn export_history(&self) -> HistoryExport {
-        let pairs = self
+    /// The non-zero histories, numbered by query row (`order` maps array index to row).
+    pub fn export_history(&self, order: &[u32]) -> HistoryExport {
+        let mut pairs: Vec<_> = self
             .pairs
             .iter()
             .zip(&self.pair_history)
             .filter(|(_, h)| **h != ContactHistory::default())
-            .map(|(p, h)| (p.first, p.second, *h))
+            .map(|(p, h)| {
+                let (a, b) = (order[p.first as usize], order[p.second as usize]);
+                (a.min(b), a.max(b), *h)
+            })
             .collect();
-        let walls = self
+        pairs.sort_unstable_by_key(|&(a, b, _)| (a, b));
+        let mut walls: Vec<_> = self
             .wall_pairs
             .iter()
             .zip(&self.wall_history)
             .filter(|(_, h)| **h != WallHistory::default())
-            .map(|(p, h)| (p.particle, p.wall, *h))
+            .map(|(p, h)| (order[p.particle as usize], p.wall, *h))
             .collect();
+        walls.sort_unstable_by_key(|&(a, w, _)| (a, w));
         (pairs, walls)
     }
 
-    /// Restore histories for `n` particles; the next update rebuilds the list and carries them
-    /// over to the pairs that are still listed. Entries must be sorted as [`Self::export_history`]
-    /// writes them.
+    /// Restore histories for `n` particles whose arrays are in query order; the next update
+    /// rebuilds the list and carries them over to the pairs that are still listed. Entries must be
+    /// sorted as [`Self::export_history`] writes them.
     pub fn restore_history(&mut self, n: usize, history: HistoryExport) {
         let (pairs, walls) = history;
         self.pairs = pairs.iter().map(|&(first, second, _)| ParticlePair { first, second }).collect();

@@ -66,11 +66,37 @@ pub struct SystemCatalog {
 /// Builds the step schedule: the core DEM systems plus whatever force models add.
 pub struct StepBuilder {
     phases: Vec<(Phase, Vec<ScheduleSystem>)>,
+    timed: bool,
 }
 
 impl Default for StepBuilder {
     fn default() -> Self {
         Self::new()
+    }
+}
+
+/// Wall time spent in each phase, accumulated over the steps run with timings on.
+#[derive(Resource, Debug, Default)]
+pub struct PhaseTimings {
+    last: Option<std::time::Instant>,
+    /// Seconds per phase, in [`Phase::ORDER`] order.
+    pub seconds: [f64; 9],
+}
+
+impl PhaseTimings {
+    /// Charge the time since the previous lap to `phase`.
+    fn lap(&mut self, phase: Phase) {
+        let now = std::time::Instant::now();
+        if let (Some(last), Some(k)) = (self.last, Phase::ORDER.iter().position(|p| *p == phase)) {
+            self.seconds[k] += (now - last).as_secs_f64();
+        }
+        self.last = Some(now);
+    }
+
+    /// Forget the start mark (call before timing a new batch of steps).
+    pub fn restart(&mut self) {
+        self.last = None;
+        self.seconds = [0.0; 9];
     }
 }
 
@@ -83,6 +109,7 @@ impl StepBuilder {
     pub fn new() -> Self {
         let mut builder = Self {
             phases: Phase::ORDER.iter().map(|p| (*p, Vec::new())).collect(),
+            timed: false,
         };
         builder
             .add(Phase::IntegrateFirstHalf, integrate_first_half)
@@ -103,6 +130,12 @@ impl StepBuilder {
         self
     }
 
+    /// Also time every phase into [`PhaseTimings`] (which must then be a resource of the world).
+    pub fn with_timings(mut self) -> Self {
+        self.timed = true;
+        self
+    }
+
     /// The finished schedule and the catalogue of its systems.
     pub fn finish(self) -> (Schedule, SystemCatalog) {
         let mut schedule = Schedule::new(DemStep);
@@ -112,13 +145,22 @@ impl StepBuilder {
         }
         let mut catalog = SystemCatalog::default();
         for (phase, systems) in self.phases {
+            // Slot usize::MAX follows every system of the phase (the timing lap goes there).
+            schedule.configure_sets(PhaseSlot(phase, usize::MAX).in_set(phase));
             for (k, system) in systems.into_iter().enumerate() {
                 catalog.entries.push((phase, system.name().to_string()));
-                schedule.configure_sets(PhaseSlot(phase, k).in_set(phase));
+                schedule.configure_sets(PhaseSlot(phase, k).in_set(phase).before(PhaseSlot(phase, usize::MAX)));
                 if k > 0 {
                     schedule.configure_sets(PhaseSlot(phase, k - 1).before(PhaseSlot(phase, k)));
                 }
                 schedule.add_systems(system.in_set(PhaseSlot(phase, k)));
+            }
+            if self.timed {
+                schedule.add_systems(
+                    (move |mut t: ResMut<PhaseTimings>| t.lap(phase))
+                        .in_set(phase)
+                        .after(PhaseSlot(phase, usize::MAX)),
+                );
             }
         }
         (schedule, catalog)

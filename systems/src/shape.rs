@@ -79,11 +79,7 @@ impl Shape {
         let axial = cylinder * r * r / 2.0 + 0.4 * caps * r * r;
         // SPEC §1: I_t = m_c (3R² + l²)/12 + m_h (2R²/5 + l²/4 + 3lR/8)
         let transverse = cylinder * (3.0 * r * r + l * l) / 12.0 + caps * (0.4 * r * r + l * l / 4.0 + 3.0 * l * r / 8.0);
-        MassProperties {
-            mass: cylinder + caps,
-            axial,
-            transverse,
-        }
+        MassProperties::new(cylinder + caps, axial, transverse)
     }
 }
 
@@ -96,23 +92,43 @@ pub struct MassProperties {
     pub axial: f64,
     /// Moment of inertia about any axis through the centre normal to the body axis, `I_t` (kg m²).
     pub transverse: f64,
+    /// `1/m`, kept so that the integrator multiplies instead of dividing.
+    pub inverse_mass: f64,
+    /// `1/I_a`.
+    pub inverse_axial: f64,
+    /// `1/I_t`.
+    pub inverse_transverse: f64,
+}
+
+impl MassProperties {
+    /// Mass properties from mass `m` and principal moments `I_a`, `I_t`.
+    pub fn new(mass: f64, axial: f64, transverse: f64) -> Self {
+        Self {
+            mass,
+            axial,
+            transverse,
+            inverse_mass: 1.0 / mass,
+            inverse_axial: 1.0 / axial,
+            inverse_transverse: 1.0 / transverse,
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The paper particle of SPEC §1 (R = 1.5 mm, L = 12 mm, ρ_p = 1395 kg/m³): the SPEC's listed
-    /// values are given to 5 significant figures, so they are checked to 5e-5 relative.
+    /// The paper particle of SPEC §1 (R = 1.5 mm, L = 12 mm, ρ_p = 1395 kg/m³) against the SPEC's
+    /// listed values, each to half a unit of its last quoted digit (the rounding of the listing).
     #[test]
     fn paper_particle_matches_spec_values() {
         let s = Shape::from_length_and_diameter(0.012, 0.003);
-        let close = |a: f64, b: f64| ((a - b) / b).abs() < 5e-5;
-        assert!(close(s.volume(), 7.7754e-8), "V = {}", s.volume());
-        assert!(close(s.surface(), 1.13097e-4), "S = {}", s.surface());
-        assert!(close(s.volume_equivalent_diameter(), 5.2955e-3));
-        assert!(close(s.sphericity(), 0.7790));
-        assert!(close(s.mass_properties(1395.0).mass, 1.0847e-4));
+        let close = |a: f64, quoted: f64, last_digit: f64| (a - quoted).abs() <= 0.5 * last_digit;
+        assert!(close(s.volume(), 7.7754e-8, 1e-12), "V = {}", s.volume());
+        assert!(close(s.surface(), 1.13097e-4, 1e-9), "S = {}", s.surface());
+        assert!(close(s.volume_equivalent_diameter(), 5.2955e-3, 1e-7));
+        assert!(close(s.sphericity(), 0.7790, 1e-4));
+        assert!(close(s.mass_properties(1395.0).mass, 1.0847e-4, 1e-8));
         assert_eq!(s.aspect_ratio(), 4.0);
     }
 

@@ -1,0 +1,118 @@
+//! `spheroflow bench`: DEM throughput (particle-steps per second) of a scenario's initial state,
+//! with the share of each phase of the step and the peak memory per particle.
+
+use crate::simulation::Simulation;
+use crate::validate::RunPlan;
+use anyhow::Result;
+use spheroflow_systems::contact::ContactResults;
+use spheroflow_systems::neighbours::NeighbourList;
+use spheroflow_systems::schedule::{Phase, PhaseTimings};
+use std::fmt::Write as _;
+use std::time::Instant;
+
+/// Result of a benchmark.
+#[derive(Clone, Debug)]
+pub struct BenchReport {
+    /// Particles in the bed.
+    pub particles: usize,
+    /// Threads used.
+    pub threads: usize,
+    /// Particle-steps per second of each repeat, sorted.
+    pub throughputs: Vec<f64>,
+    /// Share of wall time per phase over all repeats, in [`Phase::ORDER`] order.
+    pub phase_share: [f64; 9],
+    /// Neighbour-list builds during the timed steps.
+    pub builds: u64,
+    /// Listed particle pairs per particle at the end.
+    pub pairs_per_particle: f64,
+    /// Touching particle–particle contacts per particle at the end.
+    pub contacts_per_particle: f64,
+    /// Peak resident memory of the process (bytes), where the system tells it.
+    pub peak_memory: Option<u64>,
+}
+
+impl BenchReport {
+    /// Median particle-steps per second.
+    pub fn median(&self) -> f64 {
+        self.throughputs[self.throughputs.len() / 2]
+    }
+
+    /// The report as text.
+    pub fn render(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "particles            {}", self.particles);
+        let _ = writeln!(s, "threads              {}", self.threads);
+        let _ = writeln!(
+            s,
+            "particle-steps/s     median {:.3e} (min {:.3e}, max {:.3e}, {} repeats)",
+            self.median(),
+            self.throughputs[0],
+            self.throughputs[self.throughputs.len() - 1],
+            self.throughputs.len()
+        );
+        let _ = writeln!(s, "neighbour builds     {}", self.builds);
+        let _ = writeln!(
+            s,
+            "per particle         {:.2} listed pairs, {:.2} touching",
+            self.pairs_per_particle, self.contacts_per_particle
+        );
+        for (phase, share) in Phase::ORDER.iter().zip(self.phase_share) {
+            if share > 0.0005 {
+                let _ = writeln!(s, "  {:<22} {:5.1} %", format!("{phase:?}"), 100.0 * share);
+            }
+        }
+        if let Some(m) = self.peak_memory {
+            let _ = writeln!(
+                s,
+                "peak memory          {:.1} MiB ({:.0} bytes per particle)",
+                m as f64 / 1048576.0,
+                m as f64 / self.particles as f64
+            );
+        }
+        s
+    }
+}
+
+/// Peak resident set size of this process (`VmHWM` of `/proc/self/status`), in bytes.
+pub fn peak_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Run `repeats` batches of `steps` steps after `warmup` steps and measure each batch.
+pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: usize) -> Result<BenchReport> {
+    let mut sim = Simulation::new(plan, threads)?;
+    let particles = sim.particle_count();
+    for _ in 0..warmup {
+        sim.step();
+    }
+    sim.enable_timings();
+    let builds_before = sim.world.resource::<NeighbourList>().builds;
+    let mut throughputs = Vec::with_capacity(repeats);
+    let mut seconds = [0.0; 9];
+    for _ in 0..repeats.max(1) {
+        sim.world.resource_mut::<PhaseTimings>().restart();
+        let start = Instant::now();
+        for _ in 0..steps {
+            sim.step();
+        }
+        throughputs.push((steps as f64 * particles as f64) / start.elapsed().as_secs_f64());
+        for (total, s) in seconds.iter_mut().zip(sim.world.resource::<PhaseTimings>().seconds) {
+            *total += s;
+        }
+    }
+    throughputs.sort_by(f64::total_cmp);
+    let total: f64 = seconds.iter().sum();
+    Ok(BenchReport {
+        particles,
+        threads,
+        throughputs,
+        phase_share: seconds.map(|s| s / total),
+        builds: sim.world.resource::<NeighbourList>().builds - builds_before,
+        pairs_per_particle: sim.world.resource::<NeighbourList>().pairs.len() as f64 / particles as f64,
+        contacts_per_particle: sim.world.resource::<ContactResults>().contact_count().0 as f64 / particles as f64,
+        peak_memory: peak_memory(),
+    })
+}
