@@ -27,6 +27,8 @@ pub struct BenchReport {
     pub pairs_per_particle: f64,
     /// Touching particle–particle contacts per particle at the end.
     pub contacts_per_particle: f64,
+    /// Kinetic energy per particle before and after the timed steps (J): the bed's state.
+    pub kinetic_per_particle: (f64, f64),
     /// Peak resident memory of the process (bytes), where the system tells it.
     pub peak_memory: Option<u64>,
 }
@@ -61,6 +63,11 @@ impl BenchReport {
                 let _ = writeln!(s, "  {:<22} {:5.1} %", format!("{phase:?}"), 100.0 * share);
             }
         }
+        let _ = writeln!(
+            s,
+            "kinetic energy       {:.3e} J per particle before, {:.3e} J after",
+            self.kinetic_per_particle.0, self.kinetic_per_particle.1
+        );
         if let Some(m) = self.peak_memory {
             let _ = writeln!(
                 s,
@@ -81,6 +88,44 @@ pub fn peak_memory() -> Option<u64> {
     Some(kib * 1024)
 }
 
+/// Widen the box `copies` times along x and fill it with side-by-side copies of the initial
+/// checkpoint's bed (contact histories included, except with the inner x faces that are no longer
+/// walls): a bed `copies` times larger in the same state, to measure how the cost scales.
+pub fn tile_along_x(plan: &mut RunPlan, copies: usize) -> Result<()> {
+    let Some(checkpoint) = plan.checkpoint.as_mut() else {
+        anyhow::bail!("--tile-x needs a scenario that starts from a checkpoint");
+    };
+    let width = plan.domain.size().x;
+    let n = checkpoint.particles.len() as u32;
+    let (particles, pairs, walls) = (
+        checkpoint.particles.clone(),
+        checkpoint.pair_history.clone(),
+        checkpoint.wall_history.clone(),
+    );
+    checkpoint.wall_history.retain(|&(_, w, _)| w != 1 || copies == 1);
+    for k in 1..copies {
+        let offset = k as u32 * n;
+        checkpoint.particles.extend(particles.iter().map(|p| {
+            let mut p = *p;
+            p.position.x += k as f64 * width;
+            p
+        }));
+        checkpoint
+            .pair_history
+            .extend(pairs.iter().map(|&(i, j, h)| (i + offset, j + offset, h)));
+        let last = k + 1 == copies;
+        checkpoint.wall_history.extend(
+            walls
+                .iter()
+                .filter(|&&(_, w, _)| w != 0 && (w != 1 || last))
+                .map(|&(i, w, h)| (i + offset, w, h)),
+        );
+    }
+    plan.domain.max.x = plan.domain.min.x + copies as f64 * width;
+    plan.scenario.domain.size.x *= copies as f64;
+    Ok(())
+}
+
 /// Run `repeats` batches of `steps` steps after `warmup` steps and measure each batch.
 pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: usize) -> Result<BenchReport> {
     let mut sim = Simulation::new(plan, threads)?;
@@ -89,6 +134,7 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
         sim.step();
     }
     sim.enable_timings();
+    let kinetic_before = sim.energy().kinetic() / particles as f64;
     let builds_before = sim.world.resource::<NeighbourList>().builds;
     let mut throughputs = Vec::with_capacity(repeats);
     let mut seconds = [0.0; 9];
@@ -113,6 +159,7 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
         builds: sim.world.resource::<NeighbourList>().builds - builds_before,
         pairs_per_particle: sim.world.resource::<NeighbourList>().pairs.len() as f64 / particles as f64,
         contacts_per_particle: sim.world.resource::<ContactResults>().contact_count().0 as f64 / particles as f64,
+        kinetic_per_particle: (kinetic_before, sim.energy().kinetic() / particles as f64),
         peak_memory: peak_memory(),
     })
 }

@@ -51,6 +51,9 @@ enum Command {
         /// Untimed steps before the first batch.
         #[arg(long, default_value_t = 20)]
         warmup: u64,
+        /// Tile the initial bed this many times along x (a wider box) to measure scaling.
+        #[arg(long, default_value_t = 1)]
+        tile_x: usize,
     },
 }
 
@@ -95,7 +98,11 @@ fn main() -> ExitCode {
             steps,
             repeats,
             warmup,
-        } => plan(&scenario).and_then(|plan| {
+            tile_x,
+        } => plan(&scenario).and_then(|mut plan| {
+            if tile_x > 1 {
+                spheroflow::bench::tile_along_x(&mut plan, tile_x)?;
+            }
             let report = spheroflow::bench::bench(plan, threads(t)?, warmup, steps, repeats)?;
             print!("{}", report.render());
             Ok(())

@@ -26,26 +26,72 @@ pub fn parse_scenario(text: &str, path: &Path) -> Result<Scenario, ScenarioError
     }
     ron::from_str(text).map_err(|e| {
         let (line, column) = (e.span.start.line, e.span.start.col);
+        let offset = offset_of(text, line, column);
+        let open = unclosed_brackets(text);
         // Errors about a field name already name it; for the others, say which field the
         // position sits in.
         let names_field = matches!(
             e.code,
             ron::Error::NoSuchStructField { .. } | ron::Error::MissingStructField { .. } | ron::Error::DuplicateStructField { .. }
         );
-        let at_end = text[offset_of(text, line, column)..].trim().is_empty();
-        let message = if at_end && !matches!(e.code, ron::Error::MissingStructField { .. }) {
-            format!("the file ends too early ({}): is it truncated?", e.code)
+        let decimal_for_integer = matches!(e.code, ron::Error::ExpectedComma) && text[offset..].starts_with('.');
+        let (message, field) = if open > 0 {
+            (
+                format!("the file ends with {open} bracket(s) still open ({}): is it truncated?", e.code),
+                None,
+            )
+        } else if decimal_for_integer {
+            (
+                "expected a whole number, found a decimal point".to_string(),
+                enclosing_field(text, line, column),
+            )
         } else {
-            e.code.to_string()
+            (
+                e.code.to_string(),
+                if names_field { None } else { enclosing_field(text, line, column) },
+            )
         };
         ScenarioError::Syntax {
             file: path.to_path_buf(),
             line,
             column,
             message,
-            field: if names_field { None } else { enclosing_field(text, line, column) },
+            field,
         }
     })
+}
+
+/// Brackets `(`, `[`, `{` left open at the end of the text, outside strings and comments.
+fn unclosed_brackets(text: &str) -> usize {
+    let bytes = text.as_bytes();
+    let (mut depth, mut k) = (0i64, 0);
+    while k < bytes.len() {
+        match bytes[k] {
+            b'"' => {
+                k += 1;
+                while k < bytes.len() && bytes[k] != b'"' {
+                    k += if bytes[k] == b'\\' { 2 } else { 1 };
+                }
+            }
+            b'/' if bytes.get(k + 1) == Some(&b'/') => {
+                while k < bytes.len() && bytes[k] != b'\n' {
+                    k += 1;
+                }
+            }
+            b'/' if bytes.get(k + 1) == Some(&b'*') => {
+                k += 2;
+                while k + 1 < bytes.len() && !(bytes[k] == b'*' && bytes[k + 1] == b'/') {
+                    k += 1;
+                }
+                k += 1;
+            }
+            b'(' | b'[' | b'{' => depth += 1,
+            b')' | b']' | b'}' => depth -= 1,
+            _ => {}
+        }
+        k += 1;
+    }
+    depth.max(0) as usize
 }
 
 /// Byte offset of a 1-based line and column (clamped to the text).

@@ -209,7 +209,7 @@ impl NeighbourList {
                         first: a.min(b),
                         second: a.max(b),
                     },
-                    *h,
+                    oriented(*h, a < b),
                 )
             })
             .collect();
@@ -327,6 +327,21 @@ impl NeighbourList {
     }
 }
 
+/// A pair's history as seen from its first particle: the tangential displacement and the
+/// rolling torque are those of the first relative to the second, so they change sign when the
+/// renumbering swaps the two (`keep == false`).
+#[inline]
+fn oriented(h: ContactHistory, keep: bool) -> ContactHistory {
+    if keep {
+        h
+    } else {
+        ContactHistory {
+            tangential: -h.tangential,
+            rolling: -h.rolling,
+        }
+    }
+}
+
 /// Smallest distance of the two end-sphere centres `r ± (l/2) u` from a wall.
 #[inline]
 fn end_distance(wall: &Wall, s: &ParticleGeometry) -> f64 {
@@ -420,7 +435,7 @@ impl NeighbourList {
             .filter(|(_, h)| **h != ContactHistory::default())
             .map(|(p, h)| {
                 let (a, b) = (order[p.first as usize], order[p.second as usize]);
-                (a.min(b), a.max(b), *h)
+                (a.min(b), a.max(b), oriented(*h, a < b))
             })
             .collect();
         pairs.sort_unstable_by_key(|&(a, b, _)| (a, b));
@@ -449,5 +464,127 @@ impl NeighbourList {
         self.reference_position = vec![DVec3::ZERO; n];
         self.reference_axis = vec![DVec3::ZERO; n];
         self.builds = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particle_arrays::ParticleMotion;
+
+    fn rod(position: DVec3, axis: DVec3) -> ParticleGeometry {
+        ParticleGeometry {
+            position,
+            axis: axis.normalize(),
+            radius: 0.0015,
+            half_shaft: 0.0045,
+        }
+    }
+
+    fn arrays(geometry: Vec<ParticleGeometry>) -> ParticleArrays {
+        let n = geometry.len();
+        let mut a = ParticleArrays {
+            motion: vec![ParticleMotion::default(); n],
+            geometry,
+            ..Default::default()
+        };
+        a.reset_order(n);
+        a
+    }
+
+    fn domain() -> Domain {
+        Domain {
+            min: DVec3::ZERO,
+            max: DVec3::splat(0.1),
+        }
+    }
+
+    /// The list holds exactly the pairs whose axes come within R_i + R_j + skin (checked against
+    /// every pair), whatever the cell each particle falls in.
+    #[test]
+    fn lists_exactly_the_pairs_within_reach() {
+        let mut geometry = Vec::new();
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..400 {
+            let p = DVec3::new(next(), next(), next()) * 0.1;
+            let u = DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5);
+            geometry.push(rod(p, u));
+        }
+        let mut a = arrays(geometry);
+        let mut list = NeighbourList::new(5e-4);
+        list.rebuild(&mut a, &domain());
+        let g = &a.geometry;
+        let mut expected = Vec::new();
+        for i in 0..g.len() {
+            for j in i + 1..g.len() {
+                let cp = closest_points(g[i].position, g[i].axis, g[i].half_shaft, g[j].position, g[j].axis, g[j].half_shaft);
+                if cp.distance() < g[i].radius + g[j].radius + 5e-4 {
+                    expected.push(ParticlePair {
+                        first: i as u32,
+                        second: j as u32,
+                    });
+                }
+            }
+        }
+        assert!(expected.len() > 50, "too few pairs to test: {}", expected.len());
+        assert_eq!(list.pairs, expected);
+    }
+
+    /// A history follows its physical pair through a rebuild that renumbers the particles.
+    #[test]
+    fn history_survives_rebuild_and_renumbering() {
+        // Three rods in a row along x, each touching the next; the first sits last in the table.
+        let mut a = arrays(vec![
+            rod(DVec3::new(0.05, 0.05, 0.05), DVec3::Y),
+            rod(DVec3::new(0.0529, 0.05, 0.05), DVec3::Y),
+            rod(DVec3::new(0.0471, 0.05, 0.05), DVec3::Y),
+        ]);
+        let mut list = NeighbourList::new(5e-4);
+        list.rebuild(&mut a, &domain());
+        // Mark each pair's history with the query rows it joins, antisymmetrically: a history is
+        // that of the first particle relative to the second, so swapping them flips its sign.
+        let mark = |(a, b): (u32, u32)| {
+            let d = a as f64 - b as f64;
+            ContactHistory {
+                tangential: DVec3::new(d, 2.0 * d, d * (1.0 + a.max(b) as f64)),
+                rolling: DVec3::new(-d, 0.5 * d, 3.0 * d),
+            }
+        };
+        for (p, h) in list.pairs.iter().zip(list.pair_history.iter_mut()) {
+            *h = mark((a.order[p.first as usize], a.order[p.second as usize]));
+        }
+        assert_eq!(list.pairs.len(), 2);
+        // Mirror the row in x so that the outer rods swap cells and the numbering changes.
+        let order_before = a.order.clone();
+        for g in a.geometry.iter_mut() {
+            g.position.x = 0.1 - g.position.x;
+        }
+        list.rebuild(&mut a, &domain());
+        assert_ne!(a.order, order_before, "the rebuild did not renumber");
+        assert_eq!(list.pairs.len(), 2);
+        for (p, h) in list.pairs.iter().zip(&list.pair_history) {
+            assert_eq!(*h, mark((a.order[p.first as usize], a.order[p.second as usize])));
+        }
+    }
+
+    /// The rebuild criterion: a translation below skin/2 keeps the list; a rotation that sweeps a
+    /// rod's end by more than skin/2 while its centre stays put triggers a rebuild.
+    #[test]
+    fn rebuild_criterion_counts_rotation() {
+        let skin = 5e-4;
+        let mut a = arrays(vec![rod(DVec3::splat(0.05), DVec3::X), rod(DVec3::splat(0.02), DVec3::Z)]);
+        let mut list = NeighbourList::new(skin);
+        list.rebuild(&mut a, &domain());
+        a.geometry[0].position.x += 0.49 * 0.5 * skin;
+        assert!(!list.needs_rebuild(&a.geometry));
+        // End displacement of a rotation by θ: 2 h sin(θ/2) ≈ h θ; pick θ so it is 0.3 skin.
+        let theta = 0.3 * skin / 0.0045;
+        a.geometry[0].position.x -= 0.49 * 0.5 * skin;
+        a.geometry[0].axis = DVec3::new(theta.cos(), theta.sin(), 0.0);
+        assert!(list.needs_rebuild(&a.geometry));
     }
 }
