@@ -208,7 +208,6 @@ impl Simulation {
         let builder = StepBuilder::new();
         let (mut schedule, catalog) = if timed { builder.with_timings() } else { builder }.finish();
         schedule.initialize(world).expect("the step graph has no cycles");
-        world.insert_resource(catalog.clone());
         (schedule, catalog)
     }
 

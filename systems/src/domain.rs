@@ -41,9 +41,6 @@ impl Wall {
     }
 }
 
-/// Names of the six walls, in [`Domain::walls`] order.
-pub const WALL_NAMES: [&str; 6] = ["x-", "x+", "y-", "y+", "z- (bottom)", "z+ (top)"];
-
 impl Domain {
     /// Edge lengths of the box.
     pub fn size(&self) -> DVec3 {

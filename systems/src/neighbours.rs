@@ -102,11 +102,6 @@ impl NeighbourList {
         }
     }
 
-    /// Number of particles the list was built for.
-    pub fn particle_count(&self) -> usize {
-        self.reference_position.len()
-    }
-
     /// Whether some axis point may have moved by more than half the skin since the last build.
     pub fn needs_rebuild(&self, states: &[ParticleGeometry]) -> bool {
         if states.len() != self.reference_position.len() || self.builds == 0 {

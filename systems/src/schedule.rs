@@ -57,7 +57,7 @@ impl Phase {
 }
 
 /// The systems placed in each phase, by name, in the order they were added.
-#[derive(Resource, Clone, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct SystemCatalog {
     /// `(phase, system name)` pairs.
     pub entries: Vec<(Phase, String)>,

@@ -39,6 +39,14 @@ impl ClosestPoints {
 #[inline]
 pub fn closest_points(ri: DVec3, ui: DVec3, hi: f64, rj: DVec3, uj: DVec3, hj: f64) -> ClosestPoints {
     let rij = rj - ri;
+    if hi == 0.0 && hj == 0.0 {
+        // Two spheres: the segments are their centres.
+        return ClosestPoints {
+            lambda: 0.0,
+            mu: 0.0,
+            separation: rij,
+        };
+    }
     let a = ui.dot(uj);
     let bi = rij.dot(ui);
     let bj = rij.dot(uj);

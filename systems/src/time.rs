@@ -10,18 +10,11 @@ pub struct TimeStep {
     pub dt: f64,
 }
 
-/// Steps taken and simulated time. Time is `step · Δt` (no accumulated rounding).
+/// Steps taken. Simulated time is `step · Δt` (no accumulated rounding).
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SimulationClock {
     /// Completed DEM steps.
     pub step: u64,
-}
-
-impl SimulationClock {
-    /// Simulated time after the completed steps (s).
-    pub fn time(&self, step: &TimeStep) -> f64 {
-        self.step as f64 * step.dt
-    }
 }
 
 /// Advance the clock by one step (the last system of every step).
