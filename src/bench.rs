@@ -27,6 +27,8 @@ pub struct BenchReport {
     pub pairs_per_particle: f64,
     /// Touching particle–particle contacts per particle at the end.
     pub contacts_per_particle: f64,
+    /// Bed height: the 99th percentile of particle-centre heights above the floor (m).
+    pub bed_height: f64,
     /// Kinetic energy per particle before and after the timed steps (J): the bed's state.
     pub kinetic_per_particle: (f64, f64),
     /// Peak resident memory of the process (bytes), where the system tells it.
@@ -63,6 +65,11 @@ impl BenchReport {
                 let _ = writeln!(s, "  {:<22} {:5.1} %", format!("{phase:?}"), 100.0 * share);
             }
         }
+        let _ = writeln!(
+            s,
+            "bed height           {:.4} m (99th percentile of centre heights)",
+            self.bed_height
+        );
         let _ = writeln!(
             s,
             "kinetic energy       {:.3e} J per particle before, {:.3e} J after",
@@ -135,6 +142,9 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
     }
     sim.enable_timings();
     let kinetic_before = sim.energy().kinetic() / particles as f64;
+    let mut heights: Vec<f64> = sim.snapshot().iter().map(|p| p.pose.position.z - sim.plan.domain.min.z).collect();
+    heights.sort_by(f64::total_cmp);
+    let bed_height = heights.get(heights.len() * 99 / 100).copied().unwrap_or(0.0);
     let builds_before = sim.world.resource::<NeighbourList>().builds;
     let mut throughputs = Vec::with_capacity(repeats);
     let mut seconds = [0.0; 9];
@@ -159,6 +169,7 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
         builds: sim.world.resource::<NeighbourList>().builds - builds_before,
         pairs_per_particle: sim.world.resource::<NeighbourList>().pairs.len() as f64 / particles as f64,
         contacts_per_particle: sim.world.resource::<ContactResults>().contact_count().0 as f64 / particles as f64,
+        bed_height,
         kinetic_per_particle: (kinetic_before, sim.energy().kinetic() / particles as f64),
         peak_memory: peak_memory(),
     })
