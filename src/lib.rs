@@ -6,6 +6,7 @@ pub mod atomic;
 pub mod bench;
 pub mod check;
 pub mod checkpoint;
+pub mod closures;
 pub mod error;
 pub mod insertion;
 pub mod parse;

@@ -55,6 +55,34 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         tile_x: usize,
     },
+    /// Tabulate the hydrodynamic closures of SPEC §5 (sphericities, drag, Di Felice exponent, lift
+    /// and torque coefficients) as CSV over a grid of Re, incidence and voidage.
+    Closures {
+        /// Particle length L = l + 2R (m).
+        #[arg(long, default_value_t = 0.012)]
+        length: f64,
+        /// Particle width 2R (m).
+        #[arg(long, default_value_t = 0.003)]
+        diameter: f64,
+        /// Particle Reynolds numbers ρ_f d_v |v'| / μ_f, comma-separated.
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, default_values_t = [0.1, 1.0, 10.0, 100.0, 1000.0])]
+        re: Vec<f64>,
+        /// Incidence angles between axis and slip (degrees, 0 to 90), comma-separated.
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, default_values_t = [0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0])]
+        alpha_deg: Vec<f64>,
+        /// Voidages ε_f in (0, 1], comma-separated.
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, default_values_t = [1.0])]
+        voidage: Vec<f64>,
+        /// Reynolds convention of the closures: Particle (ρ_f d_v |v'| / μ_f) or Superficial (× ε_f).
+        #[arg(long, default_value_t = spheroflow_systems::drag_closure::ReynoldsConvention::Particle)]
+        reynolds: spheroflow_systems::drag_closure::ReynoldsConvention,
+        /// Lengthwise sphericity: Exact (mean longitudinal projection) or Crosswise (Φ∥ = Φ⊥).
+        #[arg(long, default_value_t = spheroflow_systems::drag_closure::LengthwiseSphericity::Exact)]
+        lengthwise: spheroflow_systems::drag_closure::LengthwiseSphericity,
+        /// Write the CSV to this file (atomically) instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn plan(path: &Path) -> Result<RunPlan> {
@@ -107,6 +135,30 @@ fn main() -> ExitCode {
             print!("{}", report.render());
             Ok(())
         }),
+        Command::Closures {
+            length,
+            diameter,
+            re,
+            alpha_deg,
+            voidage,
+            reynolds,
+            lengthwise,
+            out,
+        } => {
+            let grid = spheroflow::closures::ClosureGrid {
+                length,
+                diameter,
+                reynolds: re,
+                alpha_deg,
+                voidage,
+                options: spheroflow_systems::drag_closure::DragOptions { reynolds, lengthwise },
+            };
+            grid.emit(out.as_deref()).map_err(anyhow::Error::from).map(|rows| {
+                if let Some(file) = &out {
+                    println!("wrote {rows} rows to {}", file.display());
+                }
+            })
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,63 @@
+//! The uniform gas grid over the domain (SPEC §4): `dims` cells of size `spacing`, cell
+//! `(i, j, k)` spanning `origin + (i, j, k) ∘ spacing` to `origin + (i + 1, j + 1, k + 1) ∘ spacing`,
+//! stored with `i` fastest.
+
+use bevy_ecs::resource::Resource;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// Geometry of the gas grid.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FluidGrid {
+    /// Lower corner of cell (0, 0, 0) (m).
+    pub origin: DVec3,
+    /// Cell edge lengths (m).
+    pub spacing: DVec3,
+    /// Number of cells along x, y, z.
+    pub dims: [usize; 3],
+}
+
+impl FluidGrid {
+    /// Total number of cells.
+    pub fn cell_count(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+
+    /// Volume of one cell (m³).
+    pub fn cell_volume(&self) -> f64 {
+        self.spacing.element_product()
+    }
+
+    /// Flat index of cell `(i, j, k)`.
+    #[inline]
+    pub fn flat(&self, i: usize, j: usize, k: usize) -> usize {
+        i + self.dims[0] * (j + self.dims[1] * k)
+    }
+
+    /// `(i, j, k)` of a flat index.
+    #[inline]
+    pub fn coords(&self, c: usize) -> [usize; 3] {
+        [c % self.dims[0], (c / self.dims[0]) % self.dims[1], c / (self.dims[0] * self.dims[1])]
+    }
+
+    /// Centre of cell `(i, j, k)` (m).
+    pub fn cell_centre(&self, i: usize, j: usize, k: usize) -> DVec3 {
+        self.origin + (DVec3::new(i as f64, j as f64, k as f64) + 0.5) * self.spacing
+    }
+
+    /// The cell holding point `p`; points on the upper faces of the grid belong to the last cell,
+    /// points outside the grid to none.
+    #[inline]
+    pub fn cell_of(&self, p: DVec3) -> Option<usize> {
+        let rel = (p - self.origin) / self.spacing;
+        let mut c = [0usize; 3];
+        for a in 0..3 {
+            let f = rel[a].floor();
+            if f.is_nan() || f < 0.0 || rel[a] > self.dims[a] as f64 {
+                return None;
+            }
+            c[a] = (f as usize).min(self.dims[a] - 1);
+        }
+        Some(self.flat(c[0], c[1], c[2]))
+    }
+}

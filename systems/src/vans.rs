@@ -1,0 +1,228 @@
+//! One gas step of the volume-averaged Navier–Stokes equations (Mema 2019, Eqs. 6–7; SPEC §4)
+//! by a pressure-correction projection on the staggered grid of [`GasFields`].
+//!
+//! Momentum (non-conservative form, drag semi-implicit with `β = Σ K_p / V_cell`):
+//!
+//! `ρ ε (u* − uⁿ)/Δt + ρ ε (uⁿ·∇)uⁿ = μ ε ∇²uⁿ − ε ∇pⁿ + ρ ε g − β (u* − ū_p) + f_explicit`
+//!
+//! then the pressure correction `δp` makes the new velocity `uⁿ⁺¹ = u* − a ∇δp`,
+//! `a = ε / (ρ ε/Δt + β)`, satisfy continuity `(εⁿ⁺¹ − εⁿ)/Δt + ∇·(ε uⁿ⁺¹) = 0`:
+//!
+//! `∇·(ε a ∇δp) = ∇·(ε u*) + (εⁿ⁺¹ − εⁿ)/Δt`,  `pⁿ⁺¹ = pⁿ + δp`.
+//!
+//! Convection is first-order upwind, diffusion central (the viscous stress is approximated by
+//! `μ ε ∇²u`). Boundaries: the bottom face imposes the superficial inflow `ε w = V_f` with no
+//! tangential velocity; the top face holds `p = 0` with zero-gradient velocity; the side walls are
+//! no-slip.
+
+use crate::gas_fields::{GasFields, GasSettings};
+use crate::pressure_poisson::{solve, FaceCoefficients, SolveReport};
+use rayon::prelude::*;
+
+/// Value of velocity component `a` at face `idx` of `field`, where `idx` may step one face
+/// outside the grid in a direction `b ≠ a`: ghost values mirror the wall (no slip: `−v`), the
+/// inflow plane (no tangential velocity: `−v`) or the outlet (zero gradient: `v`).
+#[inline]
+fn face_value(fields: &GasFields, a: usize, idx: [isize; 3], from: [usize; 3]) -> f64 {
+    let dims = fields.grid.dims;
+    let mut c = [0usize; 3];
+    let mut sign = 1.0;
+    for b in 0..3 {
+        let n = if b == a { dims[b] + 1 } else { dims[b] };
+        if idx[b] < 0 || idx[b] >= n as isize {
+            // Outside: only possible across a boundary normal to b ≠ a.
+            let top = b == 2 && idx[b] >= n as isize;
+            sign = if top { 1.0 } else { -1.0 };
+            c[b] = from[b];
+        } else {
+            c[b] = idx[b] as usize;
+        }
+    }
+    sign * component(fields, a)[index(fields, a, c)]
+}
+
+#[inline]
+fn component(fields: &GasFields, a: usize) -> &[f64] {
+    match a {
+        0 => &fields.u,
+        1 => &fields.v,
+        _ => &fields.w,
+    }
+}
+
+#[inline]
+fn index(fields: &GasFields, a: usize, [i, j, k]: [usize; 3]) -> usize {
+    match a {
+        0 => fields.x_face(i, j, k),
+        1 => fields.y_face(i, j, k),
+        _ => fields.z_face(i, j, k),
+    }
+}
+
+/// Face `(i, j, k)` of component `a` from its flat index.
+#[inline]
+fn face_coords(fields: &GasFields, a: usize, f: usize) -> [usize; 3] {
+    let mut d = fields.grid.dims;
+    d[a] += 1;
+    [f % d[0], (f / d[0]) % d[1], f / (d[0] * d[1])]
+}
+
+/// Whether face `idx` of component `a` is an unknown of the predictor (not a wall or inflow face).
+#[inline]
+fn is_free_face(fields: &GasFields, a: usize, idx: [usize; 3]) -> bool {
+    let n = fields.grid.dims[a];
+    idx[a] > 0 && (idx[a] < n || a == 2)
+}
+
+/// The predicted velocity `u*` of component `a` at an interior face.
+fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f64 {
+    let g = &fields.grid;
+    let h = g.spacing;
+    let dt = s.time_step;
+    let (rho, mu) = (s.density, s.viscosity);
+    let here = component(fields, a)[index(fields, a, idx)];
+    let at = |offset: [isize; 3]| {
+        let p = [idx[0] as isize + offset[0], idx[1] as isize + offset[1], idx[2] as isize + offset[2]];
+        face_value(fields, a, p, idx)
+    };
+    let unit = |b: usize, d: isize| {
+        let mut o = [0isize; 3];
+        o[b] = d;
+        o
+    };
+    // The two cells this face separates: `lo` below along a, `hi` above.
+    let mut lo = idx;
+    lo[a] -= 1;
+    let top_face = idx[a] == g.dims[a];
+    let hi = if top_face { lo } else { idx };
+    let cell_lo = g.flat(lo[0], lo[1], lo[2]);
+    let cell_hi = g.flat(hi[0], hi[1], hi[2]);
+    let eps = fields.face_void_fraction(a, idx[0], idx[1], idx[2]);
+    let ex = &fields.exchange;
+    let beta = 0.5 * (ex.beta[cell_lo] + ex.beta[cell_hi]);
+    let beta_up = 0.5 * (ex.beta_velocity[cell_lo][a] + ex.beta_velocity[cell_hi][a]);
+    let explicit = 0.5 * (ex.explicit_force[cell_lo][a] + ex.explicit_force[cell_hi][a]);
+
+    let mut convection = 0.0;
+    let mut laplacian = 0.0;
+    for b in 0..3 {
+        let (minus, plus) = (at(unit(b, -1)), at(unit(b, 1)));
+        laplacian += (plus - 2.0 * here + minus) / (h[b] * h[b]);
+        // Velocity component b at this face: own value, or the mean of the four b-faces around it.
+        let carrier = if b == a {
+            here
+        } else {
+            let mut sum = 0.0;
+            for (da, db) in [(0usize, 0usize), (0, 1), (1, 0), (1, 1)] {
+                let mut c = idx;
+                c[a] = if da == 0 { lo[a] } else { hi[a] };
+                c[b] += db;
+                sum += component(fields, b)[index(fields, b, c)];
+            }
+            0.25 * sum
+        };
+        let gradient = if carrier > 0.0 { (here - minus) / h[b] } else { (plus - here) / h[b] };
+        convection += carrier * gradient;
+    }
+    let pressure_gradient = if top_face {
+        (0.0 - fields.pressure[cell_lo]) / (0.5 * h[a])
+    } else {
+        (fields.pressure[cell_hi] - fields.pressure[cell_lo]) / h[a]
+    };
+    let rhs = rho * eps * here / dt - rho * eps * convection + mu * eps * laplacian - eps * pressure_gradient
+        + rho * eps * s.gravity[a]
+        + beta_up
+        + explicit;
+    rhs / (rho * eps / dt + beta)
+}
+
+/// Advance the gas by one step of `settings.time_step` with the void fraction already updated
+/// in `fields.void_fraction` and the exchange terms in `fields.exchange`.
+pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveReport {
+    let g = fields.grid;
+    let h = g.spacing;
+    let dt = settings.time_step;
+
+    // Predictor.
+    let mut predicted: [Vec<f64>; 3] = [fields.u.clone(), fields.v.clone(), fields.w.clone()];
+    for (a, out) in predicted.iter_mut().enumerate() {
+        let snapshot = &*fields;
+        out.par_iter_mut().enumerate().for_each(|(f, value)| {
+            let idx = face_coords(snapshot, a, f);
+            *value = if is_free_face(snapshot, a, idx) {
+                predict(snapshot, settings, a, idx)
+            } else if a == 2 && idx[2] == 0 {
+                settings.inflow_velocity / snapshot.face_void_fraction(2, idx[0], idx[1], 0)
+            } else {
+                0.0
+            };
+        });
+    }
+
+    // Face coefficients ε a / h² of the pressure equation (zero on walls and the inflow face).
+    let coefficient = |a: usize, idx: [usize; 3]| -> f64 {
+        if !is_free_face(fields, a, idx) {
+            return 0.0;
+        }
+        let mut lo = idx;
+        lo[a] -= 1;
+        let hi = if idx[a] == g.dims[a] { lo } else { idx };
+        let beta = 0.5 * (fields.exchange.beta[g.flat(lo[0], lo[1], lo[2])] + fields.exchange.beta[g.flat(hi[0], hi[1], hi[2])]);
+        let eps = fields.face_void_fraction(a, idx[0], idx[1], idx[2]);
+        // The top face's neighbour is the outlet half a cell away; the ghost formulation of the
+        // solver doubles the coefficient there, so it is given for a full cell here.
+        eps * eps / (settings.density * eps / dt + beta) / (h[a] * h[a])
+    };
+    let faces = |a: usize, len: usize| -> Vec<f64> { (0..len).into_par_iter().map(|f| coefficient(a, face_coords(fields, a, f))).collect() };
+    let c = FaceCoefficients {
+        x: faces(0, fields.u.len()),
+        y: faces(1, fields.v.len()),
+        z: faces(2, fields.w.len()),
+    };
+
+    // Right-hand side: −(∇·(ε u*) + (εⁿ⁺¹ − εⁿ)/Δt), since the solver's operator is −∇·(c∇).
+    let rhs: Vec<f64> = (0..g.cell_count())
+        .into_par_iter()
+        .map(|cell| {
+            let [i, j, k] = g.coords(cell);
+            let flux = |a: usize, idx: [usize; 3]| fields.face_void_fraction(a, idx[0], idx[1], idx[2]) * predicted[a][index(fields, a, idx)];
+            let div = (flux(0, [i + 1, j, k]) - flux(0, [i, j, k])) / h.x
+                + (flux(1, [i, j + 1, k]) - flux(1, [i, j, k])) / h.y
+                + (flux(2, [i, j, k + 1]) - flux(2, [i, j, k])) / h.z;
+            -(div + (fields.void_fraction[cell] - fields.void_fraction_old[cell]) / dt)
+        })
+        .collect();
+    let mut correction = vec![0.0; g.cell_count()];
+    let report = solve(&g, &c, &rhs, &mut correction, settings.pressure_tolerance, settings.pressure_max_iterations);
+
+    // Correct the velocities: u = u* − a ∇δp on every free face (a = c h² / ε).
+    for (a, out) in predicted.iter_mut().enumerate() {
+        let coefficients = match a {
+            0 => &c.x,
+            1 => &c.y,
+            _ => &c.z,
+        };
+        let snapshot = &*fields;
+        out.par_iter_mut().enumerate().for_each(|(f, value)| {
+            let idx = face_coords(snapshot, a, f);
+            if coefficients[f] == 0.0 {
+                return;
+            }
+            let eps = snapshot.face_void_fraction(a, idx[0], idx[1], idx[2]);
+            let mut lo = idx;
+            lo[a] -= 1;
+            let below = correction[g.flat(lo[0], lo[1], lo[2])];
+            let above = if idx[a] == g.dims[a] { -below } else { correction[g.flat(idx[0], idx[1], idx[2])] };
+            // c = ε a / h², so a ∇δp = (c h²/ε)(above − below)/h = c h (above − below)/ε.
+            *value -= coefficients[f] * h[a] * (above - below) / eps;
+        });
+    }
+    let [u, v, w] = predicted;
+    fields.u = u;
+    fields.v = v;
+    fields.w = w;
+    fields.pressure.iter_mut().zip(&correction).for_each(|(p, d)| *p += d);
+    fields.void_fraction_old.clone_from(&fields.void_fraction);
+    fields.last_solve = Some(report);
+    report
+}

@@ -1,0 +1,417 @@
+//! The hydrodynamic closures of SPEC §5 against numbers derived here independently, and the
+//! `spheroflow closures` command.
+//!
+//! - The drag's sphericities rest on two projected areas with closed forms (`A⊥ = πR² + 2Rl|sin α|`,
+//!   `A∥ = πR² + (4/π) R l E(sin²α)`). Here both are measured by brute force instead: the
+//!   silhouette of the 3-D body is rasterised (a grid point is inside when the line through it
+//!   along the projection direction meets the rod), `A⊥` on the plane normal to the flow and `A∥`
+//!   as the Simpson average over the turn about the flow of the silhouettes on planes containing
+//!   it. C_D is then the Hölzer–Sommerfeld formula written out here.
+//! - The command's CSV has the header, the grid's rows and the SPEC check values in the right
+//!   rows; bad arguments give a message and a non-zero exit, not a panic.
+
+use glam::DVec3;
+use spheroflow_systems::drag_closure::{
+    DragOptions, GasProperties, LengthwiseSphericity, ReynoldsConvention, Sphericities, di_felice_exponent, drag, holzer_sommerfeld_cd,
+};
+use spheroflow_systems::lift_torque_closure::{SanjeeviLift, SanjeeviTorque, ZastawnyLift, ZastawnyTorque};
+use spheroflow_systems::shape::Shape;
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::process::{Command, Output};
+
+// ---------------------------------------------------------------------------------------------
+// Brute-force geometry
+// ---------------------------------------------------------------------------------------------
+
+/// The paper particle of SPEC §1: R = 1.5 mm, L = 12 mm.
+fn paper_particle() -> Shape {
+    Shape::from_length_and_diameter(0.012, 0.003)
+}
+
+/// Grid cells per radius in the rasterisation. 400 makes the silhouette's caps discs of 400
+/// cells' radius, counted to ~1e-5 of their area (see `rasterisation_of_a_disc`).
+const CELLS_PER_RADIUS: usize = 400;
+
+/// Area of the shadow that `shape` with unit axis `axis`, centred at the origin, casts on a plane
+/// normal to the unit vector `normal`, by counting the midpoints of a square grid in the plane:
+/// a point `q` is shadowed when the line `q + t·normal` passes within R of the axis segment
+/// `λ·axis, |λ| ≤ l/2`. The grid's rows run along the shadow of the axis (any in-plane direction
+/// when the axis is along `normal`); its box is the shadow's bounding box.
+fn rasterised_shadow(shape: &Shape, axis: DVec3, normal: DVec3) -> f64 {
+    let r = shape.radius;
+    let across = axis - axis.dot(normal) * normal;
+    let e1 = if across.length() > 1e-12 {
+        across.normalize()
+    } else {
+        normal.any_orthonormal_vector()
+    };
+    let e2 = normal.cross(e1);
+    let half_shadow = shape.half_shaft() * across.length();
+    let h = r / CELLS_PER_RADIUS as f64;
+    let (nx, ny) = (((half_shadow + r) / h).ceil() as usize * 2, 2 * CELLS_PER_RADIUS);
+    let (x0, y0) = (-(nx as f64) * h / 2.0, -r);
+    let mut inside = 0usize;
+    for i in 0..nx {
+        let x = x0 + (i as f64 + 0.5) * h;
+        for j in 0..ny {
+            let q = x * e1 + (y0 + (j as f64 + 0.5) * h) * e2;
+            // Closest approach of the line to the segment: minimise |λ a⊥ − q| over λ.
+            let lambda = if across.length_squared() > 0.0 {
+                (q.dot(across) / across.length_squared()).clamp(-shape.half_shaft(), shape.half_shaft())
+            } else {
+                0.0
+            };
+            if (lambda * across - q).length_squared() <= r * r {
+                inside += 1;
+            }
+        }
+    }
+    inside as f64 * h * h
+}
+
+/// The rod's axis at incidence `alpha` to a flow along +z, tilted towards +x.
+fn axis_at(alpha: f64) -> DVec3 {
+    DVec3::new(alpha.sin(), 0.0, alpha.cos())
+}
+
+/// Brute-force `A⊥`: the shadow on the plane normal to the flow (+z).
+fn brute_crosswise_area(shape: &Shape, alpha: f64) -> f64 {
+    rasterised_shadow(shape, axis_at(alpha), DVec3::Z)
+}
+
+/// Brute-force `A∥`: the mean of the shadows on the planes containing the flow, whose normals
+/// `n(φ) = (cos φ, sin φ, 0)` turn about it. The configuration is mirror symmetric in the x–z
+/// and y–z planes, so the mean over the turn is the mean over φ ∈ [0, π/2], taken by Simpson's
+/// rule on 24 intervals (the shadow is smooth in φ there; its error is below 1e-6 relative).
+fn brute_lengthwise_area(shape: &Shape, alpha: f64) -> f64 {
+    let n = 24;
+    let step = FRAC_PI_2 / n as f64;
+    let mut sum = 0.0;
+    for k in 0..=n {
+        let phi = k as f64 * step;
+        let weight = if k == 0 || k == n {
+            1.0
+        } else if k % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
+        sum += weight * rasterised_shadow(shape, axis_at(alpha), DVec3::new(phi.cos(), phi.sin(), 0.0));
+    }
+    sum * step / 3.0 / FRAC_PI_2
+}
+
+/// `(Φ, Φ⊥, Φ∥)` from the brute-force areas and the definitions of SPEC §5.
+fn brute_sphericities(shape: &Shape, alpha: f64) -> (f64, f64, f64) {
+    let dv = shape.volume_equivalent_diameter();
+    let section = PI * dv * dv / 4.0;
+    (
+        PI * dv * dv / shape.surface(),
+        section / brute_crosswise_area(shape, alpha),
+        section / (shape.surface() / 2.0 - brute_lengthwise_area(shape, alpha)),
+    )
+}
+
+/// Hölzer & Sommerfeld (2008) C_D, written out from SPEC §5.
+fn cd_by_hand(re: f64, phi: f64, perp: f64, par: f64) -> f64 {
+    8.0 / (re * par.sqrt())
+        + 16.0 / (re * phi.sqrt())
+        + 3.0 / (re.sqrt() * phi.powf(0.75))
+        + 0.42 * 10f64.powf(0.4 * (-phi.log10()).powf(0.2)) / perp
+}
+
+/// Rasterisation accuracy, measured on a shape with a known shadow: a sphere's shadow is a disc
+/// of πR² whatever the direction. Midpoint counting of a disc of 400 cells' radius errs by a few
+/// dozen cells out of 5e5 (lattice-point counts deviate by O(r^(2/3)) cells, Gauss's circle
+/// problem): within 1e-4 relative. That bounds the cap parts of every rod shadow below; the rod's
+/// straight edges run along grid rows at cell boundaries and are counted exactly.
+#[test]
+fn rasterisation_of_a_disc() {
+    let sphere = Shape::from_length_and_diameter(0.003, 0.003);
+    let disc = PI * 0.0015 * 0.0015;
+    for normal in [DVec3::Z, DVec3::new(0.3, -0.4, 0.5).normalize()] {
+        let area = rasterised_shadow(&sphere, DVec3::X, normal);
+        eprintln!("MEASURE disc rel {:e}", area / disc - 1.0);
+        assert!(
+            (area - disc).abs() <= 1e-4 * disc,
+            "area {area}, πR² {disc}, rel {:e}",
+            area / disc - 1.0
+        );
+    }
+}
+
+/// The areas themselves: closed forms against rasterisation for the paper particle at α = 0°,
+/// 30°, 45°, 60°, 90°. The rod shadows are a rectangle (exact) plus a disc (≤ 1e-4 of πR², which
+/// is ≤ 1e-4 of the whole) and Simpson's 1e-6: tolerance 1e-4 relative.
+#[test]
+fn projected_areas_by_rasterisation() {
+    let shape = paper_particle();
+    for deg in [0.0, 30.0, 45.0, 60.0, 90.0] {
+        let alpha = f64::to_radians(deg);
+        let (perp, par) = (brute_crosswise_area(&shape, alpha), brute_lengthwise_area(&shape, alpha));
+        let (perp_formula, par_formula) = (
+            spheroflow_systems::drag_closure::crosswise_projected_area(&shape, alpha),
+            spheroflow_systems::drag_closure::lengthwise_projected_area(&shape, alpha),
+        );
+        assert!(
+            (perp - perp_formula).abs() <= 1e-4 * perp_formula,
+            "α {deg}°: A⊥ raster {perp}, formula {perp_formula}"
+        );
+        assert!(
+            (par - par_formula).abs() <= 1e-4 * par_formula,
+            "α {deg}°: A∥ raster {par}, formula {par_formula}"
+        );
+    }
+}
+
+/// Sixteen C_D values, α ∈ {0°, 30°, 60°, 90°} × Re ∈ {0.5, 20, 300, 5000}, plus the two SPEC
+/// points, against C_D from the brute-force sphericities. The areas carry ≤ 1e-4 relative error;
+/// Φ∥ divides by `S/2 − A∥`, which amplifies A∥'s error by `A∥/(S/2 − A∥)` ≤ 1.6, and C_D depends
+/// on Φ⊥ and Φ∥ at most linearly and as their −½ power: 2e-4 relative.
+#[test]
+fn drag_coefficient_against_brute_force_sphericities() {
+    let shape = paper_particle();
+    let mut cases: Vec<(f64, f64)> = Vec::new();
+    for deg in [0.0, 30.0, 60.0, 90.0] {
+        for re in [0.5, 20.0, 300.0, 5000.0] {
+            cases.push((re, deg));
+        }
+    }
+    cases.extend([(100.0, 45.0), (1000.0, 90.0)]);
+    for (re, deg) in cases {
+        let alpha = f64::to_radians(deg);
+        let (phi, perp, par) = brute_sphericities(&shape, alpha);
+        let want = cd_by_hand(re, phi, perp, par);
+        let got = holzer_sommerfeld_cd(re, &Sphericities::new(&shape, alpha, LengthwiseSphericity::Exact));
+        assert!(
+            (got - want).abs() <= 2e-4 * want,
+            "Re {re}, α {deg}°: C_D {got}, brute force {want}"
+        );
+    }
+    // The SPEC's check values, from geometry alone (their rounding is 3e-5 and 4e-5 relative).
+    let (phi, perp, par) = brute_sphericities(&shape, FRAC_PI_2 / 2.0);
+    assert!((cd_by_hand(100.0, phi, perp, par) - 1.5310).abs() <= 2e-4 * 1.5310);
+}
+
+/// The whole drag force of a rod at α = 30° and 60° in a dense bed (ε = 0.4) under the
+/// superficial convention, against Eq. 9 assembled here: Re = ρ d_v ε |v'| / μ (|v'| chosen for
+/// particle Re 50, so Re = 20), C_D from the brute-force sphericities, χ = 3.7 − 0.65 e^(−(1.5 −
+/// log10 20)²/2) by hand, `F = ½ C_D ρ ε^(2−χ) (π/4) d_v² |v'| v'`. Same 2e-4 as C_D.
+#[test]
+fn superficial_drag_force_against_brute_force() {
+    let (shape, gas) = (paper_particle(), GasProperties::default());
+    let dv = shape.volume_equivalent_diameter();
+    let options = DragOptions {
+        reynolds: ReynoldsConvention::Superficial,
+        lengthwise: LengthwiseSphericity::Exact,
+    };
+    let eps = 0.4;
+    let speed = 50.0 * gas.viscosity / (gas.density * dv);
+    for deg in [30.0, 60.0] {
+        let alpha = f64::to_radians(deg);
+        let slip = speed * DVec3::Z;
+        let d = drag(&shape, &gas, &options, axis_at(alpha), slip, eps);
+        assert!((d.reynolds - 20.0).abs() < 1e-12 && (d.incidence - alpha).abs() < 1e-15);
+        let (phi, perp, par) = brute_sphericities(&shape, alpha);
+        let chi = 3.7 - 0.65 * (-(1.5 - 20f64.log10()).powi(2) / 2.0).exp();
+        let want = 0.5 * cd_by_hand(20.0, phi, perp, par) * gas.density * eps.powf(2.0 - chi) * PI / 4.0 * dv * dv * speed * slip;
+        eprintln!("MEASURE force {deg} rel {:e}", (d.force - want).length() / want.length());
+        assert!((d.force - want).length() <= 2e-4 * want.length(), "α {deg}°: {} vs {want}", d.force);
+        assert!((d.chi - chi).abs() < 1e-14);
+    }
+}
+
+/// Turning the flow the other way (or the rod end for end) gives the same drag magnitude, and
+/// the force follows the slip: `F(−v') = −F(v')` exactly (only signs change).
+#[test]
+fn drag_follows_the_slip() {
+    let (shape, gas, options) = (paper_particle(), GasProperties::default(), DragOptions::default());
+    let (u, slip) = (axis_at(0.4), DVec3::new(0.2, -0.1, 1.3));
+    let forward = drag(&shape, &gas, &options, u, slip, 0.8);
+    assert_eq!(drag(&shape, &gas, &options, u, -slip, 0.8).force, -forward.force);
+    assert_eq!(drag(&shape, &gas, &options, -u, slip, 0.8), forward);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Coefficients as data
+// ---------------------------------------------------------------------------------------------
+
+/// The fits and options deserialise from scenario-style RON: the SPEC's numbers written out as
+/// lists give the `Default`s exactly, a list of the wrong length is refused with both counts, a
+/// fit written out reads back the same; a partial options block takes defaults for the rest, and
+/// an unknown field is refused.
+#[test]
+fn closures_are_data() {
+    let zl: ZastawnyLift =
+        ron::from_str("(b: [1.884, 0.1324, 0.001668, -0.8159, 0.8562, 0.003624, 0.6598, -0.2621, 0.8021, 0.04384])").unwrap();
+    assert_eq!(zl, ZastawnyLift::default());
+    let zt: ZastawnyTorque =
+        ron::from_str("(c: [-2.283, -0.01145, 4.09, -0.01395, 0.3406, 0.3609, 0.1355, 0.2356, 0.3612, 0.1358])").unwrap();
+    assert_eq!(zt, ZastawnyTorque::default());
+    let sl: SanjeeviLift = ron::from_str("(b: [6.718, 0.069, -0.378, 2.666, 0.314, 0.046, 0.345, 3.50e-5, 1.194])").unwrap();
+    assert_eq!(sl, SanjeeviLift::default());
+    let st: SanjeeviTorque = ron::from_str("(c: [5.079, 0.342, 0.197, -0.161, 0, 0, 0, 0])").unwrap();
+    assert_eq!(st, SanjeeviTorque::default());
+    let options: DragOptions = ron::from_str("(reynolds: Superficial)").unwrap();
+    assert_eq!(
+        (options.reynolds, options.lengthwise),
+        (ReynoldsConvention::Superficial, LengthwiseSphericity::Exact)
+    );
+    let gas: GasProperties = ron::from_str("(viscosity: 2e-5)").unwrap();
+    assert_eq!((gas.density, gas.viscosity), (1.2, 2e-5));
+    assert!(ron::from_str::<GasProperties>("(density: 1.2, viscosty: 2e-5)").is_err());
+    let short = ron::from_str::<SanjeeviTorque>("(c: [5.079, 0.342])").unwrap_err().to_string();
+    assert!(
+        short.contains("a list of 8 coefficients") && short.contains("found 2 elements"),
+        "{short}"
+    );
+    let written = ron::to_string(&ZastawnyLift::default()).unwrap();
+    assert_eq!(ron::from_str::<ZastawnyLift>(&written).unwrap(), ZastawnyLift::default());
+    assert!(written.contains("b:[1.884,"), "{written}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The command
+// ---------------------------------------------------------------------------------------------
+
+/// Run `spheroflow closures` with `args`.
+fn closures(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_spheroflow"))
+        .arg("closures")
+        .args(args)
+        .output()
+        .expect("spheroflow runs")
+}
+
+/// The rows of a CSV table as numbers, after checking the header.
+fn rows(csv: &str) -> Vec<Vec<f64>> {
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some(spheroflow::closures::HEADER));
+    assert_eq!(spheroflow::closures::HEADER.split(',').count(), 11);
+    lines
+        .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
+        .collect()
+}
+
+/// The row with the given `(re, alpha_deg, voidage)`.
+fn row(table: &[Vec<f64>], re: f64, alpha: f64, voidage: f64) -> &[f64] {
+    table
+        .iter()
+        .find(|r| r[0] == re && r[1] == alpha && r[2] == voidage)
+        .expect("row present")
+}
+
+/// Default table: the paper particle at Re = 0.1, 1, 10, 100, 1000 × α = 0, 15, …, 90 × ε = 1 is
+/// 35 rows of 11 numbers, Re outermost; the row (100, 45°) carries the SPEC's C_D = 1.5310,
+/// χ = 3.1264 and C_L, C_T = 0.6181, 1.0032 (Zastawny), 0.5019, 0.7325 (Sanjeevi), and the row
+/// (1000, 90°) C_D = 1.3150, each to half a unit of the last quoted digit; lift and torque are
+/// exactly 0 at 0° and 90°.
+#[test]
+fn default_table_has_the_check_values() {
+    let out = closures(&[]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = rows(&String::from_utf8(out.stdout).unwrap());
+    assert_eq!(table.len(), 35);
+    assert!(table.iter().all(|r| r.len() == 11 && r.iter().all(|x| x.is_finite())));
+    assert_eq!((table[0][0], table[0][1], table[1][1], table[7][0]), (0.1, 0.0, 15.0, 1.0));
+    let rounds_to = |x: f64, quoted: f64| (x - quoted).abs() <= 0.5e-4;
+    let check = row(&table, 100.0, 45.0, 1.0);
+    for (column, quoted) in [(5, 1.5310), (6, 3.1264), (7, 0.6181), (8, 1.0032), (9, 0.5019), (10, 0.7325)] {
+        assert!(rounds_to(check[column], quoted), "column {column}: {} vs {quoted}", check[column]);
+    }
+    assert!(rounds_to(row(&table, 1000.0, 90.0, 1.0)[5], 1.3150));
+    for r in table.iter().filter(|r| r[1] == 0.0 || r[1] == 90.0) {
+        assert_eq!(&r[7..], &[0.0; 4], "row {r:?}");
+    }
+}
+
+/// `--reynolds Superficial` evaluates the closures at Re·ε: with ε = 0.5 the row for re = 200 is
+/// the particle-convention row for re = 100 in every computed column, and with ε = 1 nothing
+/// changes. `--lengthwise Crosswise` makes phi_par equal phi_perp. `--out` writes the same table
+/// to the file (no temporary left beside it) and says so.
+#[test]
+fn options_and_output_file() {
+    let particle = rows(&String::from_utf8(closures(&["--re", "100", "--alpha-deg", "30,45"]).stdout).unwrap());
+    let out = closures(&[
+        "--re",
+        "200,100",
+        "--alpha-deg",
+        "30,45",
+        "--voidage",
+        "0.5,1",
+        "--reynolds",
+        "Superficial",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let superficial = rows(&String::from_utf8(out.stdout).unwrap());
+    assert_eq!(superficial.len(), 8);
+    for alpha in [30.0, 45.0] {
+        let reference = &row(&particle, 100.0, alpha, 1.0)[3..];
+        assert_eq!(&row(&superficial, 200.0, alpha, 0.5)[3..], reference);
+        assert_eq!(&row(&superficial, 100.0, alpha, 1.0)[3..], reference);
+    }
+
+    let crosswise = rows(&String::from_utf8(closures(&["--lengthwise", "Crosswise"]).stdout).unwrap());
+    assert!(crosswise.iter().all(|r| r[3] == r[4]));
+
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("closures.csv");
+    let out = closures(&["--out", file.to_str().unwrap()]);
+    assert!(out.status.success());
+    assert_eq!(
+        String::from_utf8(out.stdout).unwrap(),
+        format!("wrote 35 rows to {}\n", file.display())
+    );
+    let written = std::fs::read_to_string(&file).unwrap();
+    assert_eq!(written, String::from_utf8(closures(&[]).stdout).unwrap());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+/// Bad arguments are refused with the argument, the value and the limit on stderr and exit
+/// status 1 (ours) or 2 (clap's, for an unknown option name), never a panic; every refused value
+/// of one call is listed.
+#[test]
+fn bad_arguments_are_refused() {
+    let cases: [(&[&str], &[&str]); 9] = [
+        (&["--re", "-1"], &["--re = -1", "positive"]),
+        (&["--re", "10,0"], &["--re = 0", "positive"]),
+        (&["--alpha-deg", "95"], &["--alpha-deg = 95", "[0, 90]"]),
+        (&["--alpha-deg", "-5"], &["--alpha-deg = -5"]),
+        (&["--voidage", "0"], &["--voidage = 0", "(0, 1]"]),
+        (&["--voidage", "1.5"], &["--voidage = 1.5"]),
+        (
+            &["--length", "0.002", "--diameter", "0.003"],
+            &["--length = 0.002", "at least --diameter = 0.003"],
+        ),
+        (&["--re", "-1", "--voidage", "2"], &["--re = -1", "--voidage = 2"]),
+        (
+            &["--reynolds", "Bulk"],
+            &["unknown Reynolds convention `Bulk`", "Particle or Superficial"],
+        ),
+    ];
+    for (args, expected) in cases {
+        let out = closures(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(matches!(out.status.code(), Some(1) | Some(2)), "{args:?}: status {:?}", out.status);
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        for text in expected {
+            assert!(stderr.contains(text), "{args:?}: stderr lacks {text:?}:\n{stderr}");
+        }
+        assert!(out.stdout.is_empty(), "{args:?}: printed a table");
+    }
+}
+
+/// A sphere (L = 2R) is a valid particle: Φ⊥ = Φ∥ = 1 in every row and C_D is the sphere curve
+/// `24/Re + 3/√Re + 0.42` (rounding only, 1e-13), and the Di Felice column is χ(Re).
+#[test]
+fn sphere_table() {
+    let out = closures(&["--length", "0.003", "--diameter", "0.003"]);
+    let table = rows(&String::from_utf8(out.stdout).unwrap());
+    for r in &table {
+        let re = r[0];
+        assert!((r[3] - 1.0).abs() < 1e-14 && (r[4] - 1.0).abs() < 1e-14);
+        let cd = 24.0 / re + 3.0 / re.sqrt() + 0.42;
+        assert!((r[5] - cd).abs() <= 1e-13 * cd);
+        assert_eq!(r[6], di_felice_exponent(re));
+    }
+}
