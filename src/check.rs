@@ -2,7 +2,7 @@
 
 use crate::simulation::Simulation;
 use crate::validate::RunPlan;
-use spheroflow_systems::schedule::Phase;
+use spheroflow_systems::schedule::{Cadence, Phase};
 use std::fmt::Write as _;
 
 /// The report `spheroflow check` prints for a plan whose simulation has been built.
@@ -14,13 +14,26 @@ pub fn report(sim: &Simulation) -> String {
     s.push_str("\n\n# step schedule (systems in the order they run)\n");
     let order = sim.system_order();
     for phase in Phase::ORDER {
-        let in_phase: Vec<&String> = sim.catalog.entries.iter().filter(|(p, _)| *p == phase).map(|(_, n)| n).collect();
+        let in_phase: Vec<(&String, Cadence)> = sim
+            .catalog
+            .entries
+            .iter()
+            .filter(|(p, _, _)| *p == phase)
+            .map(|(_, n, c)| (n, *c))
+            .collect();
         let _ = writeln!(s, "{phase:?}:");
         if in_phase.is_empty() {
             s.push_str("    (no system: off)\n");
         }
-        for name in order.iter().filter(|n| in_phase.contains(n)) {
-            let _ = writeln!(s, "    {name}");
+        for name in &order {
+            if let Some((_, cadence)) = in_phase.iter().find(|(n, _)| *n == name) {
+                let when = if *cadence == Cadence::CouplingSteps {
+                    "   (coupling steps only)"
+                } else {
+                    ""
+                };
+                let _ = writeln!(s, "    {name}{when}");
+            }
         }
     }
     let shape = &plan.shape;

@@ -70,7 +70,7 @@ impl ClosureGrid {
         if !(self.diameter > 0.0 && self.diameter.is_finite()) {
             problems.push(problem("--diameter", self.diameter, "must be positive and finite"));
         }
-        if !self.length.is_finite() || !(self.length >= self.diameter) {
+        if !self.length.is_finite() || self.length < self.diameter {
             problems.push(problem(
                 "--length",
                 self.length,

@@ -3,13 +3,14 @@
 //! run that stops midway keeps what it wrote.
 
 use crate::atomic::write_atomic;
-use crate::run_log::{LogLine, RunLog};
+use crate::run_log::{GasLine, LogLine, RunLog};
 use crate::simulation::Simulation;
 use crate::validate::RunPlan;
-use crate::vtk::{Collection, particles_vtp};
+use crate::vtk::{Collection, gas_vti, particles_vtp};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use spheroflow_systems::contact::ContactResults;
+use spheroflow_systems::gas_fields::GasFields;
 use spheroflow_systems::neighbours::NeighbourList;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -52,6 +53,26 @@ fn log_line(sim: &mut Simulation) -> LogLine {
         contacts_wall,
         max_overlap_over_width: max_overlap / sim.plan.shape.width(),
         neighbour_builds: sim.world.resource::<NeighbourList>().builds,
+        gas: sim.world.get_resource::<GasFields>().map(|gas| {
+            let density = sim.plan.gas.as_ref().map_or(1.2, |g| g.settings.density);
+            gas_balance(gas, density)
+        }),
+    }
+}
+
+/// Pressure drop from the inflow face to the outlet (mean over the bottom cells, extrapolated
+/// half a cell down) and the gas mass flux in and out.
+fn gas_balance(gas: &GasFields, density: f64) -> GasLine {
+    let g = &gas.grid;
+    let [nx, ny, nz] = g.dims;
+    let layer_mean = |k: usize| (0..nx * ny).map(|c| gas.pressure[c + k * nx * ny]).sum::<f64>() / (nx * ny) as f64;
+    let bottom = layer_mean(0);
+    let above = if nz > 1 { layer_mean(1) } else { bottom };
+    GasLine {
+        pressure_drop: bottom + 0.5 * (bottom - above),
+        mass_in: gas.mass_flux_through_layer(0, density),
+        mass_out: gas.mass_flux_through_layer(nz, density),
+        pressure_iterations: gas.last_solve.map_or(0, |r| r.iterations),
     }
 }
 
@@ -68,16 +89,24 @@ pub fn run(plan: RunPlan, out: &Path, threads: usize, progress: bool) -> Result<
     let rest_speed = plan.scenario.stop_when_at_rest;
     let mut sim = Simulation::new(plan, threads)?;
     let n = sim.particle_count() as u64;
-    let mut log = RunLog::create(&out.join("log.csv")).context("cannot create log.csv")?;
+    let mut log = RunLog::create(&out.join("log.csv"), sim.plan.gas.is_some()).context("cannot create log.csv")?;
     let mut frames = Collection::new(out.join("particles.pvd"));
-    let write_frame = |sim: &mut Simulation, frames: &mut Collection| -> Result<()> {
+    let mut gas_frames = Collection::new(out.join("gas.pvd"));
+    let mut write_frame = |sim: &mut Simulation| -> Result<()> {
         let name = format!("particles_{:08}.vtp", sim.step_count());
         frames
             .add(sim.time(), &name, &particles_vtp(&sim.snapshot()))
-            .with_context(|| format!("cannot write {name}"))
+            .with_context(|| format!("cannot write {name}"))?;
+        if let Some(gas) = sim.world.get_resource::<GasFields>() {
+            let name = format!("gas_{:08}.vti", sim.step_count());
+            gas_frames
+                .add(sim.time(), &name, &gas_vti(gas))
+                .with_context(|| format!("cannot write {name}"))?;
+        }
+        Ok(())
     };
     if vtk_every.is_some() {
-        write_frame(&mut sim, &mut frames)?;
+        write_frame(&mut sim)?;
     }
 
     let bar = if progress { ProgressBar::new(steps) } else { ProgressBar::hidden() };
@@ -116,7 +145,7 @@ pub fn run(plan: RunPlan, out: &Path, threads: usize, progress: bool) -> Result<
             }
         }
         if vtk_every.is_some_and(|e| k % e == 0) || (vtk_every.is_some() && came_to_rest) {
-            write_frame(&mut sim, &mut frames)?;
+            write_frame(&mut sim)?;
         }
         if came_to_rest {
             break;

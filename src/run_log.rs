@@ -9,6 +9,22 @@ use std::path::Path;
 /// Column names of the log, in order.
 pub const COLUMNS: &str = "step,time_s,kinetic_translational_J,kinetic_rotational_J,potential_J,max_speed_m_s,contacts_particle,contacts_wall,max_overlap_over_width,neighbour_builds";
 
+/// Extra columns of a run with gas.
+pub const GAS_COLUMNS: &str = "pressure_drop_Pa,gas_mass_in_kg_s,gas_mass_out_kg_s,pressure_iterations";
+
+/// The gas part of a log line.
+#[derive(Clone, Copy, Debug)]
+pub struct GasLine {
+    /// Pressure at the inflow face relative to the outlet (Pa).
+    pub pressure_drop: f64,
+    /// Gas mass flux in through the bottom (kg/s).
+    pub mass_in: f64,
+    /// Gas mass flux out through the top (kg/s).
+    pub mass_out: f64,
+    /// Iterations of the last pressure solve.
+    pub pressure_iterations: usize,
+}
+
 /// One line of the log.
 #[derive(Clone, Copy, Debug)]
 pub struct LogLine {
@@ -26,6 +42,8 @@ pub struct LogLine {
     pub max_overlap_over_width: f64,
     /// Neighbour-list builds so far.
     pub neighbour_builds: u64,
+    /// The gas balance, when there is a gas.
+    pub gas: Option<GasLine>,
 }
 
 /// An open log file.
@@ -35,17 +53,22 @@ pub struct RunLog {
 }
 
 impl RunLog {
-    /// Create the log at `path` with its header.
-    pub fn create(path: &Path) -> std::io::Result<Self> {
+    /// Create the log at `path` with its header (and the gas columns when `gas`).
+    pub fn create(path: &Path, gas: bool) -> std::io::Result<Self> {
         let mut file = File::create(path)?;
-        file.write_all(format!("{COLUMNS}\n").as_bytes())?;
+        let header = if gas {
+            format!("{COLUMNS},{GAS_COLUMNS}\n")
+        } else {
+            format!("{COLUMNS}\n")
+        };
+        file.write_all(header.as_bytes())?;
         Ok(Self { file })
     }
 
     /// Append one line.
     pub fn write(&mut self, l: &LogLine) -> std::io::Result<()> {
-        let line = format!(
-            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{},{},{:.6e},{}\n",
+        let mut line = format!(
+            "{},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{},{},{:.6e},{}",
             l.step,
             l.time,
             l.energy.translational,
@@ -57,6 +80,13 @@ impl RunLog {
             l.max_overlap_over_width,
             l.neighbour_builds
         );
+        if let Some(g) = &l.gas {
+            line.push_str(&format!(
+                ",{:.9e},{:.9e},{:.9e},{}",
+                g.pressure_drop, g.mass_in, g.mass_out, g.pressure_iterations
+            ));
+        }
+        line.push('\n');
         self.file.write_all(line.as_bytes())
     }
 }

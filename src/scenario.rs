@@ -4,6 +4,10 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use spheroflow_systems::contact_law::{NormalDamping, RollingModel};
+use spheroflow_systems::drag_closure::DragOptions;
+use spheroflow_systems::hydrodynamics::CouplingMode;
+use spheroflow_systems::schedule::Motion;
+use spheroflow_systems::void_fraction::{DEFAULT_VOID_FLOOR, VoidFractionMethod};
 use std::path::PathBuf;
 
 /// A whole run.
@@ -41,6 +45,66 @@ pub struct Scenario {
     /// What is written, and how often.
     #[serde(default)]
     pub output: OutputSpec,
+    /// Whether the particles move (`Frozen` holds them in place: a fixed bed).
+    #[serde(default)]
+    pub motion: Motion,
+    /// The gas and its coupling to the particles; `None` runs the particles alone.
+    #[serde(default)]
+    pub gas: Option<GasSpec>,
+}
+
+/// The gas phase (SPEC §4–5).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GasSpec {
+    /// Edge of the cubic gas cells (m); must divide the box in every direction.
+    pub cell_size: f64,
+    /// Superficial inflow velocity through the bottom face (m/s).
+    pub inflow_velocity: f64,
+    /// Gas density ρ_f (kg/m³).
+    #[serde(default = "default_gas_density")]
+    pub density: f64,
+    /// Gas viscosity μ_f (Pa s).
+    #[serde(default = "default_gas_viscosity")]
+    pub viscosity: f64,
+    /// Gas time step (s); a whole number of DEM steps.
+    #[serde(default = "default_gas_step")]
+    pub time_step: f64,
+    /// Whether the gas feels the particles.
+    #[serde(default)]
+    pub coupling: CouplingMode,
+    /// How particle volume is spread over the cells.
+    #[serde(default)]
+    pub void_fraction: VoidFractionMethod,
+    /// Smallest void fraction the gas sees, in (0, 1).
+    #[serde(default = "default_void_floor")]
+    pub void_floor: f64,
+    /// Drag closure options (Reynolds convention, lengthwise sphericity).
+    #[serde(default)]
+    pub drag: DragOptions,
+    /// Relative residual of the pressure solve.
+    #[serde(default = "default_pressure_tolerance")]
+    pub pressure_tolerance: f64,
+}
+
+fn default_gas_density() -> f64 {
+    1.2
+}
+
+fn default_gas_viscosity() -> f64 {
+    1.8e-5
+}
+
+fn default_gas_step() -> f64 {
+    1e-4
+}
+
+fn default_void_floor() -> f64 {
+    DEFAULT_VOID_FLOOR
+}
+
+fn default_pressure_tolerance() -> f64 {
+    1e-8
 }
 
 fn default_gravity() -> DVec3 {

@@ -11,12 +11,15 @@ use spheroflow_systems::components::{AngularMomentum, ContactForce, HydroForce, 
 use spheroflow_systems::contact::ContactResults;
 use spheroflow_systems::diagnostics::BedEnergy;
 use spheroflow_systems::free_rotor;
+use spheroflow_systems::gas_fields::GasFields;
+use spheroflow_systems::hydrodynamics::{VoidFractionState, compute_drag, map_void_fraction, solve_gas};
 use spheroflow_systems::integrate::Gravity;
 use spheroflow_systems::neighbours::NeighbourList;
 use spheroflow_systems::particle_arrays::ParticleArrays;
-use spheroflow_systems::schedule::{PhaseTimings, StepBuilder, SystemCatalog};
+use spheroflow_systems::schedule::{Motion, Phase, PhaseTimings, StepBuilder, SystemCatalog};
 use spheroflow_systems::shape::{MassProperties, Shape};
 use spheroflow_systems::time::{SimulationClock, TimeStep};
+use spheroflow_systems::void_fraction::SolidVolumeMapper;
 
 /// Why a simulation could not be set up.
 #[derive(Debug, thiserror::Error)]
@@ -129,18 +132,9 @@ impl Simulation {
                         reason,
                     });
                 }
+                let particles = ParticleInit::from_checkpoint(&checkpoint);
                 history = Some((checkpoint.pair_history, checkpoint.wall_history));
-                checkpoint
-                    .particles
-                    .iter()
-                    .map(|p| ParticleInit {
-                        position: p.position,
-                        orientation: p.orientation,
-                        velocity: p.velocity,
-                        angular_momentum: p.angular_momentum,
-                        contact: p.contact,
-                    })
-                    .collect()
+                particles
             }
         };
         let mut sim = Self::with_particles(plan, &particles, threads)?;
@@ -194,6 +188,17 @@ impl Simulation {
                 })
                 .collect::<Vec<_>>(),
         );
+        let gas = plan.gas.clone();
+        if let Some(g) = &gas {
+            world.insert_resource(GasFields::new(g.grid, g.settings.inflow_velocity));
+            world.insert_resource(g.settings);
+            world.insert_resource(g.coupling);
+            world.insert_resource(VoidFractionState {
+                mapper: SolidVolumeMapper::new(g.void_fraction),
+                solid: Vec::new(),
+            });
+        }
+        world.insert_resource(plan.scenario.motion);
         let (schedule, catalog) = Self::build_schedule(&mut world, false);
         Ok(Self {
             world,
@@ -205,7 +210,14 @@ impl Simulation {
     }
 
     fn build_schedule(world: &mut World, timed: bool) -> (Schedule, SystemCatalog) {
-        let builder = StepBuilder::new();
+        let motion = world.get_resource::<Motion>().copied().unwrap_or_default();
+        let mut builder = StepBuilder::with_motion(motion);
+        if world.contains_resource::<GasFields>() {
+            builder
+                .add_coupled(Phase::VoidFraction, map_void_fraction)
+                .add_coupled(Phase::FluidSolve, solve_gas)
+                .add_coupled(Phase::Hydrodynamics, compute_drag);
+        }
         let (mut schedule, catalog) = if timed { builder.with_timings() } else { builder }.finish();
         schedule.initialize(world).expect("the step graph has no cycles");
         (schedule, catalog)
@@ -327,6 +339,21 @@ impl Simulation {
 }
 
 impl ParticleInit {
+    /// The particles of a checkpoint, with their velocities and last contact forces.
+    pub fn from_checkpoint(checkpoint: &Checkpoint) -> Vec<Self> {
+        checkpoint
+            .particles
+            .iter()
+            .map(|p| Self {
+                position: p.position,
+                orientation: p.orientation,
+                velocity: p.velocity,
+                angular_momentum: p.angular_momentum,
+                contact: p.contact,
+            })
+            .collect()
+    }
+
     /// A particle at rest with no force history.
     pub fn at_rest(position: DVec3, orientation: DQuat) -> Self {
         Self {

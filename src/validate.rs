@@ -9,7 +9,11 @@ use glam::DVec3;
 use spheroflow_systems::contact::ContactLaws;
 use spheroflow_systems::contact_law::ContactLaw;
 use spheroflow_systems::domain::Domain;
+use spheroflow_systems::fluid_grid::FluidGrid;
+use spheroflow_systems::gas_fields::GasSettings;
+use spheroflow_systems::hydrodynamics::Coupling;
 use spheroflow_systems::shape::{MassProperties, Shape};
+use spheroflow_systems::void_fraction::VoidFractionMethod;
 use std::path::{Path, PathBuf};
 
 /// Fewest DEM steps allowed per particle–particle collision (SPEC §2).
@@ -39,6 +43,21 @@ pub struct RunPlan {
     pub steps: u64,
     /// The initial checkpoint, read and checked, when the particles come from one.
     pub checkpoint: Option<Checkpoint>,
+    /// The gas grid, settings and coupling, when the scenario has a gas.
+    pub gas: Option<GasPlan>,
+}
+
+/// The resolved gas of a scenario.
+#[derive(Clone, Debug)]
+pub struct GasPlan {
+    /// Grid over the box.
+    pub grid: FluidGrid,
+    /// Gas properties and solver settings.
+    pub settings: GasSettings,
+    /// Coupling to the particles.
+    pub coupling: Coupling,
+    /// How particle volume is mapped to cells.
+    pub void_fraction: VoidFractionMethod,
 }
 
 impl RunPlan {
@@ -212,6 +231,11 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
             );
         }
     }
+    let gas = if size_ok && shape_ok {
+        check_gas(&mut checks, &scenario, &shape, scenario.domain.size)
+    } else {
+        None
+    };
     let mut checkpoint = None;
     if size_ok && shape_ok {
         checkpoint = check_creation(&mut checks, &scenario, &shape, &domain, file.parent().unwrap_or(Path::new(".")));
@@ -233,6 +257,92 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
         laws,
         steps,
         checkpoint,
+        gas,
+    })
+}
+
+/// Check the gas keys and resolve the grid, settings and coupling.
+fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec3) -> Option<GasPlan> {
+    let g = scenario.gas.as_ref()?;
+    let before = checks.0.len();
+    if checks.positive("gas.cell_size", g.cell_size) {
+        let counts = size / g.cell_size;
+        let rounded = counts.round();
+        if ((counts - rounded).abs() / counts.max(DVec3::ONE)).max_element() > 1e-9 || rounded.min_element() < 1.0 {
+            checks.refuse(
+                "gas.cell_size",
+                g.cell_size,
+                format!("must divide the box {size} m in every direction (that gives {counts} cells)"),
+            );
+        }
+        if g.cell_size < shape.length() {
+            checks.refuse(
+                "gas.cell_size",
+                g.cell_size,
+                format!(
+                    "cells smaller than the particle length ({} m) cannot hold a particle turned any way (Mema 2019, section 3)",
+                    shape.length()
+                ),
+            );
+        }
+    }
+    if !(g.inflow_velocity.is_finite() && g.inflow_velocity >= 0.0) {
+        checks.refuse("gas.inflow_velocity", g.inflow_velocity, "must be a finite number ≥ 0");
+    }
+    checks.positive("gas.density", g.density);
+    checks.positive("gas.viscosity", g.viscosity);
+    if !(g.void_floor > 0.0 && g.void_floor < 1.0) {
+        checks.refuse("gas.void_floor", g.void_floor, "must lie in (0, 1)");
+    }
+    if !(g.pressure_tolerance > 0.0 && g.pressure_tolerance < 1.0) {
+        checks.refuse("gas.pressure_tolerance", g.pressure_tolerance, "must lie in (0, 1)");
+    }
+    if let VoidFractionMethod::SatellitePoints { points } = g.void_fraction
+        && points == 0
+    {
+        checks.refuse("gas.void_fraction.points", points, "must be at least 1");
+    }
+    let mut interval = 1;
+    if checks.positive("gas.time_step", g.time_step) && scenario.time_step > 0.0 {
+        let ratio = g.time_step / scenario.time_step;
+        if (ratio - ratio.round()).abs() > 1e-6 * ratio || ratio.round() < 1.0 {
+            checks.refuse(
+                "gas.time_step",
+                g.time_step,
+                format!(
+                    "must be a whole number of DEM steps ({} s): it is {ratio} of them",
+                    scenario.time_step
+                ),
+            );
+        }
+        interval = ratio.round().max(1.0) as u64;
+    }
+    if checks.0.len() > before {
+        return None;
+    }
+    let dims = (size / g.cell_size).round();
+    Some(GasPlan {
+        grid: FluidGrid {
+            origin: DVec3::ZERO,
+            spacing: size / dims,
+            dims: [dims.x as usize, dims.y as usize, dims.z as usize],
+        },
+        settings: GasSettings {
+            density: g.density,
+            viscosity: g.viscosity,
+            inflow_velocity: g.inflow_velocity,
+            time_step: g.time_step,
+            pressure_tolerance: g.pressure_tolerance,
+            pressure_max_iterations: 10_000,
+            gravity: scenario.gravity,
+        },
+        coupling: Coupling {
+            interval,
+            mode: g.coupling,
+            drag: g.drag,
+            void_floor: g.void_floor,
+        },
+        void_fraction: g.void_fraction,
     })
 }
 

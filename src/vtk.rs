@@ -4,6 +4,7 @@
 use crate::atomic::write_atomic;
 use crate::simulation::ParticleSnapshot;
 use glam::DVec3;
+use spheroflow_systems::gas_fields::GasFields;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -62,6 +63,28 @@ pub fn particles_vtp(particles: &[ParticleSnapshot]) -> String {
     scalar_array(&mut s, "radius", particles.iter().map(|p| p.shape.radius));
     scalar_array(&mut s, "length", particles.iter().map(|p| p.shape.length()));
     s.push_str("      </PointData>\n    </Piece>\n  </PolyData>\n</VTKFile>\n");
+    s
+}
+
+/// The gas grid as VTK image data (`.vti`) with cell data: void fraction, interstitial velocity
+/// (cell centre), pressure, and the drag exchange coefficient β.
+pub fn gas_vti(gas: &GasFields) -> String {
+    let g = &gas.grid;
+    let [nx, ny, nz] = g.dims;
+    let mut s = String::with_capacity(200 + g.cell_count() * 120);
+    s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
+    let _ = writeln!(
+        s,
+        r#"  <ImageData WholeExtent="0 {nx} 0 {ny} 0 {nz}" Origin="{:e} {:e} {:e}" Spacing="{:e} {:e} {:e}">"#,
+        g.origin.x, g.origin.y, g.origin.z, g.spacing.x, g.spacing.y, g.spacing.z
+    );
+    let _ = writeln!(s, r#"    <Piece Extent="0 {nx} 0 {ny} 0 {nz}">"#);
+    s.push_str("      <CellData Scalars=\"void_fraction\" Vectors=\"velocity\">\n");
+    scalar_array(&mut s, "void_fraction", gas.void_fraction.iter().copied());
+    vector_array(&mut s, "velocity", (0..g.cell_count()).map(|c| gas.cell_velocity(c)));
+    scalar_array(&mut s, "pressure", gas.pressure.iter().copied());
+    scalar_array(&mut s, "drag_coefficient_beta", gas.exchange.beta.iter().copied());
+    s.push_str("      </CellData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n");
     s
 }
 

@@ -29,7 +29,8 @@ fn paper_particle() -> Shape {
 }
 
 /// Grid cells per radius in the rasterisation. 400 makes the silhouette's caps discs of 400
-/// cells' radius, counted to ~1e-5 of their area (see `rasterisation_of_a_disc`).
+/// cells' radius, counted to ~1e-5 of their area (see `rasterisation_of_a_disc`); one shadow of
+/// the paper particle broadside is then 2.6e6 points.
 const CELLS_PER_RADIUS: usize = 400;
 
 /// Area of the shadow that `shape` with unit axis `axis`, centred at the origin, casts on a plane
@@ -121,19 +122,19 @@ fn cd_by_hand(re: f64, phi: f64, perp: f64, par: f64) -> f64 {
 }
 
 /// Rasterisation accuracy, measured on a shape with a known shadow: a sphere's shadow is a disc
-/// of πR² whatever the direction. Midpoint counting of a disc of 400 cells' radius errs by a few
-/// dozen cells out of 5e5 (lattice-point counts deviate by O(r^(2/3)) cells, Gauss's circle
-/// problem): within 1e-4 relative. That bounds the cap parts of every rod shadow below; the rod's
-/// straight edges run along grid rows at cell boundaries and are counted exactly.
+/// of πR² whatever the direction. Midpoint counting of a disc of r = 400 cells' radius misses by
+/// O(r^(2/3)) ≈ 50 cells of its 5e5 at worst (Gauss's circle problem), in practice a few: the
+/// measured error is 5.6e-6 relative; tolerance 3e-5. The rod shadows below are a rectangle
+/// whose straight edges run along grid rows at cell boundaries (counted exactly) and this disc,
+/// so they share its error.
 #[test]
 fn rasterisation_of_a_disc() {
     let sphere = Shape::from_length_and_diameter(0.003, 0.003);
     let disc = PI * 0.0015 * 0.0015;
     for normal in [DVec3::Z, DVec3::new(0.3, -0.4, 0.5).normalize()] {
         let area = rasterised_shadow(&sphere, DVec3::X, normal);
-        eprintln!("MEASURE disc rel {:e}", area / disc - 1.0);
         assert!(
-            (area - disc).abs() <= 1e-4 * disc,
+            (area - disc).abs() <= 3e-5 * disc,
             "area {area}, πR² {disc}, rel {:e}",
             area / disc - 1.0
         );
@@ -141,8 +142,9 @@ fn rasterisation_of_a_disc() {
 }
 
 /// The areas themselves: closed forms against rasterisation for the paper particle at α = 0°,
-/// 30°, 45°, 60°, 90°. The rod shadows are a rectangle (exact) plus a disc (≤ 1e-4 of πR², which
-/// is ≤ 1e-4 of the whole) and Simpson's 1e-6: tolerance 1e-4 relative.
+/// 30°, 45°, 60°, 90°. The rod shadows are a rectangle (exact) plus the disc's error (3e-5 of
+/// πR², less of the whole), and A∥ adds Simpson's 1e-6: tolerance 3e-5 relative (measured:
+/// at most 9.1e-6 for A⊥, 8.0e-6 for A∥).
 #[test]
 fn projected_areas_by_rasterisation() {
     let shape = paper_particle();
@@ -154,20 +156,22 @@ fn projected_areas_by_rasterisation() {
             spheroflow_systems::drag_closure::lengthwise_projected_area(&shape, alpha),
         );
         assert!(
-            (perp - perp_formula).abs() <= 1e-4 * perp_formula,
+            (perp - perp_formula).abs() <= 3e-5 * perp_formula,
             "α {deg}°: A⊥ raster {perp}, formula {perp_formula}"
         );
         assert!(
-            (par - par_formula).abs() <= 1e-4 * par_formula,
+            (par - par_formula).abs() <= 3e-5 * par_formula,
             "α {deg}°: A∥ raster {par}, formula {par_formula}"
         );
     }
 }
 
 /// Sixteen C_D values, α ∈ {0°, 30°, 60°, 90°} × Re ∈ {0.5, 20, 300, 5000}, plus the two SPEC
-/// points, against C_D from the brute-force sphericities. The areas carry ≤ 1e-4 relative error;
+/// points, against C_D from the brute-force sphericities. The areas carry ≤ 3e-5 relative error;
 /// Φ∥ divides by `S/2 − A∥`, which amplifies A∥'s error by `A∥/(S/2 − A∥)` ≤ 1.6, and C_D depends
-/// on Φ⊥ and Φ∥ at most linearly and as their −½ power: 2e-4 relative.
+/// on Φ⊥ and Φ∥ at most linearly and as their −½ power: 5e-5 relative (measured: at most 8.6e-6,
+/// at Re = 5000, α = 60°). The brute-force C_D at the SPEC points also rounds to the SPEC's
+/// 1.5310 and 1.3150, within the listing's half unit plus that 5e-5.
 #[test]
 fn drag_coefficient_against_brute_force_sphericities() {
     let shape = paper_particle();
@@ -184,19 +188,25 @@ fn drag_coefficient_against_brute_force_sphericities() {
         let want = cd_by_hand(re, phi, perp, par);
         let got = holzer_sommerfeld_cd(re, &Sphericities::new(&shape, alpha, LengthwiseSphericity::Exact));
         assert!(
-            (got - want).abs() <= 2e-4 * want,
+            (got - want).abs() <= 5e-5 * want,
             "Re {re}, α {deg}°: C_D {got}, brute force {want}"
         );
     }
-    // The SPEC's check values, from geometry alone (their rounding is 3e-5 and 4e-5 relative).
-    let (phi, perp, par) = brute_sphericities(&shape, FRAC_PI_2 / 2.0);
-    assert!((cd_by_hand(100.0, phi, perp, par) - 1.5310).abs() <= 2e-4 * 1.5310);
+    for (re, alpha, quoted) in [(100.0, FRAC_PI_2 / 2.0, 1.5310), (1000.0, FRAC_PI_2, 1.3150)] {
+        let (phi, perp, par) = brute_sphericities(&shape, alpha);
+        let brute = cd_by_hand(re, phi, perp, par);
+        assert!(
+            (brute - quoted).abs() <= 0.5e-4 + 5e-5 * quoted,
+            "Re {re}: brute-force C_D {brute}, SPEC {quoted}"
+        );
+    }
 }
 
 /// The whole drag force of a rod at α = 30° and 60° in a dense bed (ε = 0.4) under the
 /// superficial convention, against Eq. 9 assembled here: Re = ρ d_v ε |v'| / μ (|v'| chosen for
 /// particle Re 50, so Re = 20), C_D from the brute-force sphericities, χ = 3.7 − 0.65 e^(−(1.5 −
-/// log10 20)²/2) by hand, `F = ½ C_D ρ ε^(2−χ) (π/4) d_v² |v'| v'`. Same 2e-4 as C_D.
+/// log10 20)²/2) by hand, `F = ½ C_D ρ ε^(2−χ) (π/4) d_v² |v'| v'`. Same 5e-5 as C_D (measured
+/// 8.9e-7 and 3.5e-6).
 #[test]
 fn superficial_drag_force_against_brute_force() {
     let (shape, gas) = (paper_particle(), GasProperties::default());
@@ -215,8 +225,7 @@ fn superficial_drag_force_against_brute_force() {
         let (phi, perp, par) = brute_sphericities(&shape, alpha);
         let chi = 3.7 - 0.65 * (-(1.5 - 20f64.log10()).powi(2) / 2.0).exp();
         let want = 0.5 * cd_by_hand(20.0, phi, perp, par) * gas.density * eps.powf(2.0 - chi) * PI / 4.0 * dv * dv * speed * slip;
-        eprintln!("MEASURE force {deg} rel {:e}", (d.force - want).length() / want.length());
-        assert!((d.force - want).length() <= 2e-4 * want.length(), "α {deg}°: {} vs {want}", d.force);
+        assert!((d.force - want).length() <= 5e-5 * want.length(), "α {deg}°: {} vs {want}", d.force);
         assert!((d.chi - chi).abs() < 1e-14);
     }
 }

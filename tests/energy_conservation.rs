@@ -77,6 +77,8 @@ fn plan(dt: f64, edge: f64, count: usize, seed: u64) -> RunPlan {
         neighbour_skin: 5e-4,
         stop_when_at_rest: None,
         output: OutputSpec::default(),
+        motion: Default::default(),
+        gas: None,
     };
     validate(scenario, Path::new("inline.ron")).expect("valid scenario")
 }

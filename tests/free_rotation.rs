@@ -63,6 +63,8 @@ fn lone_particle(length: f64, diameter: f64, stiffness: f64, axis: DVec3, angula
         neighbour_skin: 5e-4,
         stop_when_at_rest: None,
         output: OutputSpec::default(),
+        motion: Default::default(),
+        gas: None,
     };
     let plan = validate(scenario, Path::new("inline.ron")).expect("valid scenario");
     Simulation::new(plan, 1).expect("simulation")

@@ -57,7 +57,8 @@ fn duct_profile(x: f64, y: f64, a: f64) -> f64 {
         for n in (1..200).step_by(2) {
             let nf = n as f64;
             let sign = if (n / 2) % 2 == 0 { 1.0 } else { -1.0 };
-            w += sign / (nf * nf * nf) * (1.0 - (nf * PI * y / (2.0 * a)).cosh() / (nf * PI / 2.0).cosh()) * (nf * PI * x / (2.0 * a)).cos();
+            w +=
+                sign / (nf * nf * nf) * (1.0 - (nf * PI * y / (2.0 * a)).cosh() / (nf * PI / 2.0).cosh()) * (nf * PI * x / (2.0 * a)).cos();
         }
         w
     };

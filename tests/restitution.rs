@@ -103,6 +103,8 @@ fn scenario(particles: Vec<ExplicitParticle>, e: f64, friction: f64, damping: No
         neighbour_skin: 5e-4,
         stop_when_at_rest: None,
         output: OutputSpec::default(),
+        motion: Default::default(),
+        gas: None,
     }
 }
 

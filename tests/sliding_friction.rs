@@ -86,6 +86,8 @@ fn slide(mu: f64, mu_r: f64, rolling: RollingModel, extra: f64) -> (Vec<Sample>,
         neighbour_skin: 5e-4,
         stop_when_at_rest: None,
         output: OutputSpec::default(),
+        motion: Default::default(),
+        gas: None,
     };
     let plan = validate(scenario, Path::new("inline.ron")).expect("valid scenario");
     let m = plan.mass.mass;

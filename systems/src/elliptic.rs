@@ -20,7 +20,7 @@ pub fn complete_elliptic_e(m: f64) -> f64 {
     if m == 1.0 {
         return 1.0;
     }
-    if !(m < 1.0) {
+    if m.is_nan() || m > 1.0 {
         return f64::NAN;
     }
     let mut a = 1.0_f64;

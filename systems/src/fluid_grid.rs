@@ -37,7 +37,11 @@ impl FluidGrid {
     /// `(i, j, k)` of a flat index.
     #[inline]
     pub fn coords(&self, c: usize) -> [usize; 3] {
-        [c % self.dims[0], (c / self.dims[0]) % self.dims[1], c / (self.dims[0] * self.dims[1])]
+        [
+            c % self.dims[0],
+            (c / self.dims[0]) % self.dims[1],
+            c / (self.dims[0] * self.dims[1]),
+        ]
     }
 
     /// Centre of cell `(i, j, k)` (m).

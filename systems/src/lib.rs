@@ -12,6 +12,7 @@ pub mod elliptic;
 pub mod fluid_grid;
 pub mod free_rotor;
 pub mod gas_fields;
+pub mod hydrodynamics;
 pub mod integrate;
 pub mod lift_torque_closure;
 pub mod neighbours;

@@ -36,7 +36,11 @@ pub struct SolveReport {
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let partial: Vec<f64> = a.par_chunks(CHUNK).zip(b.par_chunks(CHUNK)).map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum()).collect();
+    let partial: Vec<f64> = a
+        .par_chunks(CHUNK)
+        .zip(b.par_chunks(CHUNK))
+        .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum())
+        .collect();
     partial.iter().sum()
 }
 
@@ -163,7 +167,13 @@ mod tests {
             dims: [1, 1, nz],
         };
         for varying in [false, true] {
-            let coefficient = |k: usize| if varying { (1.0 + 0.5 * (k as f64 * 0.7).sin()) / (dz * dz) } else { 1.0 / (dz * dz) };
+            let coefficient = |k: usize| {
+                if varying {
+                    (1.0 + 0.5 * (k as f64 * 0.7).sin()) / (dz * dz)
+                } else {
+                    1.0 / (dz * dz)
+                }
+            };
             let c = FaceCoefficients {
                 x: vec![0.0; 2 * nz],
                 y: vec![0.0; 2 * nz],
@@ -192,7 +202,12 @@ mod tests {
                 direct[k] = dp[k] - if k + 1 < nz { cp[k] * direct[k + 1] } else { 0.0 };
             }
             for k in 0..nz {
-                assert!((x[k] - direct[k]).abs() < 1e-10 * direct[0].abs(), "cell {k}: {} vs {}", x[k], direct[k]);
+                assert!(
+                    (x[k] - direct[k]).abs() < 1e-10 * direct[0].abs(),
+                    "cell {k}: {} vs {}",
+                    x[k],
+                    direct[k]
+                );
             }
             if !varying {
                 let h = nz as f64 * dz;

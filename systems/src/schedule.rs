@@ -6,6 +6,7 @@
 //! schedule is exactly what runs.
 
 use crate::contact::compute_contacts;
+use crate::hydrodynamics::is_coupling_step;
 use crate::integrate::{integrate_first_half, integrate_second_half};
 use crate::neighbours::update_neighbours;
 use crate::particle_arrays::gather_particles;
@@ -56,16 +57,35 @@ impl Phase {
     ];
 }
 
+/// Whether the particles move.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Motion {
+    /// Particles move under their forces (default).
+    #[default]
+    Free,
+    /// Particles stay where they were created (e.g. a fixed packed bed).
+    Frozen,
+}
+
+/// When a system runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cadence {
+    /// Every DEM step.
+    EveryStep,
+    /// Only on coupling steps (every `coupling_interval` DEM steps).
+    CouplingSteps,
+}
+
 /// The systems placed in each phase, by name, in the order they were added.
 #[derive(Clone, Debug, Default)]
 pub struct SystemCatalog {
-    /// `(phase, system name)` pairs.
-    pub entries: Vec<(Phase, String)>,
+    /// `(phase, system name, cadence)` entries.
+    pub entries: Vec<(Phase, String, Cadence)>,
 }
 
 /// Builds the step schedule: the core DEM systems plus whatever force models add.
 pub struct StepBuilder {
-    phases: Vec<(Phase, Vec<ScheduleSystem>)>,
+    phases: Vec<(Phase, Vec<(ScheduleSystem, Cadence)>)>,
     timed: bool,
 }
 
@@ -107,25 +127,44 @@ struct PhaseSlot(Phase, usize);
 impl StepBuilder {
     /// The phases in order with the DEM core (integration, neighbours, contacts, clock).
     pub fn new() -> Self {
+        Self::with_motion(Motion::Free)
+    }
+
+    /// The DEM core; with [`Motion::Frozen`] the integrators are left out, so particles keep
+    /// their place (a fixed bed) while every force on them is still computed.
+    pub fn with_motion(motion: Motion) -> Self {
         let mut builder = Self {
             phases: Phase::ORDER.iter().map(|p| (*p, Vec::new())).collect(),
             timed: false,
         };
+        if motion == Motion::Free {
+            builder.add(Phase::IntegrateFirstHalf, integrate_first_half);
+        }
         builder
-            .add(Phase::IntegrateFirstHalf, integrate_first_half)
             .add(Phase::Gather, gather_particles)
             .add(Phase::Neighbours, update_neighbours)
-            .add(Phase::Contacts, compute_contacts)
-            .add(Phase::IntegrateSecondHalf, integrate_second_half)
-            .add(Phase::Clock, advance_clock);
+            .add(Phase::Contacts, compute_contacts);
+        if motion == Motion::Free {
+            builder.add(Phase::IntegrateSecondHalf, integrate_second_half);
+        }
+        builder.add(Phase::Clock, advance_clock);
         builder
     }
 
-    /// Add a system at the end of a phase.
+    /// Add a system at the end of a phase, to run every step.
     pub fn add<M>(&mut self, phase: Phase, system: impl IntoSystem<(), (), M> + 'static) -> &mut Self {
+        self.add_with(phase, system, Cadence::EveryStep)
+    }
+
+    /// Add a system at the end of a phase, to run only on coupling steps.
+    pub fn add_coupled<M>(&mut self, phase: Phase, system: impl IntoSystem<(), (), M> + 'static) -> &mut Self {
+        self.add_with(phase, system, Cadence::CouplingSteps)
+    }
+
+    fn add_with<M>(&mut self, phase: Phase, system: impl IntoSystem<(), (), M> + 'static, cadence: Cadence) -> &mut Self {
         let system: ScheduleSystem = Box::new(IntoSystem::into_system(system));
         if let Some((_, systems)) = self.phases.iter_mut().find(|(p, _)| *p == phase) {
-            systems.push(system);
+            systems.push((system, cadence));
         }
         self
     }
@@ -147,13 +186,16 @@ impl StepBuilder {
         for (phase, systems) in self.phases {
             // Slot usize::MAX follows every system of the phase (the timing lap goes there).
             schedule.configure_sets(PhaseSlot(phase, usize::MAX).in_set(phase));
-            for (k, system) in systems.into_iter().enumerate() {
-                catalog.entries.push((phase, system.name().to_string()));
+            for (k, (system, cadence)) in systems.into_iter().enumerate() {
+                catalog.entries.push((phase, system.name().to_string(), cadence));
                 schedule.configure_sets(PhaseSlot(phase, k).in_set(phase).before(PhaseSlot(phase, usize::MAX)));
                 if k > 0 {
                     schedule.configure_sets(PhaseSlot(phase, k - 1).before(PhaseSlot(phase, k)));
                 }
-                schedule.add_systems(system.in_set(PhaseSlot(phase, k)));
+                match cadence {
+                    Cadence::EveryStep => schedule.add_systems(system.in_set(PhaseSlot(phase, k))),
+                    Cadence::CouplingSteps => schedule.add_systems(system.in_set(PhaseSlot(phase, k)).run_if(is_coupling_step)),
+                };
             }
             if self.timed {
                 schedule.add_systems(

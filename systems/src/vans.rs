@@ -16,7 +16,7 @@
 //! no-slip.
 
 use crate::gas_fields::{GasFields, GasSettings};
-use crate::pressure_poisson::{solve, FaceCoefficients, SolveReport};
+use crate::pressure_poisson::{FaceCoefficients, SolveReport, solve};
 use rayon::prelude::*;
 
 /// Value of velocity component `a` at face `idx` of `field`, where `idx` may step one face
@@ -82,7 +82,11 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
     let (rho, mu) = (s.density, s.viscosity);
     let here = component(fields, a)[index(fields, a, idx)];
     let at = |offset: [isize; 3]| {
-        let p = [idx[0] as isize + offset[0], idx[1] as isize + offset[1], idx[2] as isize + offset[2]];
+        let p = [
+            idx[0] as isize + offset[0],
+            idx[1] as isize + offset[1],
+            idx[2] as isize + offset[2],
+        ];
         face_value(fields, a, p, idx)
     };
     let unit = |b: usize, d: isize| {
@@ -121,7 +125,11 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
             }
             0.25 * sum
         };
-        let gradient = if carrier > 0.0 { (here - minus) / h[b] } else { (plus - here) / h[b] };
+        let gradient = if carrier > 0.0 {
+            (here - minus) / h[b]
+        } else {
+            (plus - here) / h[b]
+        };
         convection += carrier * gradient;
     }
     let pressure_gradient = if top_face {
@@ -173,7 +181,12 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
         // solver doubles the coefficient there, so it is given for a full cell here.
         eps * eps / (settings.density * eps / dt + beta) / (h[a] * h[a])
     };
-    let faces = |a: usize, len: usize| -> Vec<f64> { (0..len).into_par_iter().map(|f| coefficient(a, face_coords(fields, a, f))).collect() };
+    let faces = |a: usize, len: usize| -> Vec<f64> {
+        (0..len)
+            .into_par_iter()
+            .map(|f| coefficient(a, face_coords(fields, a, f)))
+            .collect()
+    };
     let c = FaceCoefficients {
         x: faces(0, fields.u.len()),
         y: faces(1, fields.v.len()),
@@ -185,7 +198,8 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
         .into_par_iter()
         .map(|cell| {
             let [i, j, k] = g.coords(cell);
-            let flux = |a: usize, idx: [usize; 3]| fields.face_void_fraction(a, idx[0], idx[1], idx[2]) * predicted[a][index(fields, a, idx)];
+            let flux =
+                |a: usize, idx: [usize; 3]| fields.face_void_fraction(a, idx[0], idx[1], idx[2]) * predicted[a][index(fields, a, idx)];
             let div = (flux(0, [i + 1, j, k]) - flux(0, [i, j, k])) / h.x
                 + (flux(1, [i, j + 1, k]) - flux(1, [i, j, k])) / h.y
                 + (flux(2, [i, j, k + 1]) - flux(2, [i, j, k])) / h.z;
@@ -193,7 +207,14 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
         })
         .collect();
     let mut correction = vec![0.0; g.cell_count()];
-    let report = solve(&g, &c, &rhs, &mut correction, settings.pressure_tolerance, settings.pressure_max_iterations);
+    let report = solve(
+        &g,
+        &c,
+        &rhs,
+        &mut correction,
+        settings.pressure_tolerance,
+        settings.pressure_max_iterations,
+    );
 
     // Correct the velocities: u = u* − a ∇δp on every free face (a = c h² / ε).
     for (a, out) in predicted.iter_mut().enumerate() {
@@ -212,7 +233,11 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
             let mut lo = idx;
             lo[a] -= 1;
             let below = correction[g.flat(lo[0], lo[1], lo[2])];
-            let above = if idx[a] == g.dims[a] { -below } else { correction[g.flat(idx[0], idx[1], idx[2])] };
+            let above = if idx[a] == g.dims[a] {
+                -below
+            } else {
+                correction[g.flat(idx[0], idx[1], idx[2])]
+            };
             // c = ε a / h², so a ∇δp = (c h²/ε)(above − below)/h = c h (above − below)/ε.
             *value -= coefficients[f] * h[a] * (above - below) / eps;
         });

@@ -1,0 +1,153 @@
+//! The coupling of particles and gas (SPEC §4–5): at every coupling step the void fraction is
+//! mapped from the particles, the gas advances one step, and the drag and pressure-gradient
+//! forces on the particles are recomputed and held until the next coupling step.
+//!
+//! Drag is evaluated with the gas velocity and void fraction of the cell holding the particle's
+//! centre; its reaction goes to that same cell as the semi-implicit exchange
+//! `β = Σ K_p / V_cell`, `β ū_p = Σ K_p v_p / V_cell` (Eq. 8), which the next gas step uses.
+
+use crate::components::{HydroForce, Pose, Velocity};
+use crate::drag_closure::{DragOptions, GasProperties, drag};
+use crate::gas_fields::{GasFields, GasSettings, MomentumExchange};
+use crate::shape::Shape;
+use crate::time::SimulationClock;
+use crate::vans::advance_gas;
+use crate::void_fraction::{SolidVolumeMapper, void_fraction};
+use bevy_ecs::prelude::*;
+use glam::DVec3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Whether the gas feels the particles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CouplingMode {
+    /// Particles and gas act on each other (default).
+    #[default]
+    TwoWay,
+    /// The particles feel the gas, the gas does not feel them (void fraction 1, no exchange).
+    OneWay,
+}
+
+/// How and how often particles and gas are coupled.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Coupling {
+    /// DEM steps per gas step.
+    pub interval: u64,
+    /// One- or two-way.
+    pub mode: CouplingMode,
+    /// Drag closure options.
+    pub drag: DragOptions,
+    /// Smallest void fraction the gas sees.
+    pub void_floor: f64,
+}
+
+/// The void-fraction mapping and its per-cell solid volume.
+#[derive(Resource, Debug)]
+pub struct VoidFractionState {
+    /// The mapping of particle volume to cells.
+    pub mapper: SolidVolumeMapper,
+    /// Solid volume per cell at the last coupling step (m³).
+    pub solid: Vec<f64>,
+}
+
+/// Run condition: this DEM step is a coupling step (steps 0, N, 2N, …).
+pub fn is_coupling_step(clock: Res<SimulationClock>, coupling: Res<Coupling>) -> bool {
+    clock.step.is_multiple_of(coupling.interval)
+}
+
+/// Map particle volume to the gas cells and update the void fraction (two-way coupling only).
+pub fn map_void_fraction(
+    particles: Query<(&Pose, &Shape)>,
+    coupling: Res<Coupling>,
+    mut state: ResMut<VoidFractionState>,
+    mut gas: ResMut<GasFields>,
+) {
+    if coupling.mode == CouplingMode::OneWay {
+        return;
+    }
+    let (poses, shapes): (Vec<Pose>, Vec<Shape>) = particles.iter().map(|(p, s)| (*p, *s)).unzip();
+    let state = state.as_mut();
+    let gas = gas.as_mut();
+    state.mapper.map_bed(&gas.grid, &poses, &shapes, &mut state.solid);
+    void_fraction(&gas.grid, &state.solid, coupling.void_floor, &mut gas.void_fraction);
+    if gas.last_solve.is_none() {
+        // The first mapping is the initial state, not a change over one gas step.
+        gas.void_fraction_old.clone_from(&gas.void_fraction);
+    }
+}
+
+/// Advance the gas by one step.
+pub fn solve_gas(mut gas: ResMut<GasFields>, settings: Res<GasSettings>) {
+    advance_gas(&mut gas, &settings);
+}
+
+/// One particle's hydrodynamic forces and its share of the exchange.
+struct ParticleHydro {
+    drag: DVec3,
+    pressure: DVec3,
+    cell: usize,
+    coefficient: f64,
+    velocity: DVec3,
+}
+
+/// Drag and pressure-gradient force on every particle; gather the exchange for the next gas step.
+pub fn compute_drag(
+    mut particles: Query<(&Pose, &Velocity, &Shape, &mut HydroForce)>,
+    settings: Res<GasSettings>,
+    coupling: Res<Coupling>,
+    mut gas: ResMut<GasFields>,
+) {
+    let properties = GasProperties {
+        density: settings.density,
+        viscosity: settings.viscosity,
+    };
+    let fields = &*gas;
+    let grid = fields.grid;
+    let per_particle: Vec<ParticleHydro> = particles
+        .iter()
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|(pose, velocity, shape, _)| {
+            let cell = nearest_cell(&grid, pose.position);
+            let voidage = fields.void_fraction[cell];
+            let slip = fields.cell_velocity(cell) - velocity.linear;
+            let d = drag(shape, &properties, &coupling.drag, pose.axis(), slip, voidage);
+            ParticleHydro {
+                drag: d.force,
+                pressure: -shape.volume() * fields.pressure_gradient(cell),
+                cell,
+                coefficient: d.coefficient,
+                velocity: velocity.linear,
+            }
+        })
+        .collect();
+    for ((_, _, _, mut hydro), h) in particles.iter_mut().zip(&per_particle) {
+        hydro.drag = h.drag;
+        hydro.pressure = h.pressure;
+    }
+    let gas = gas.as_mut();
+    let cells = gas.grid.cell_count();
+    let mut exchange = MomentumExchange::zero(cells);
+    if coupling.mode == CouplingMode::TwoWay {
+        let volume = gas.grid.cell_volume();
+        // In particle order, so the sums do not depend on the number of threads.
+        for h in &per_particle {
+            exchange.beta[h.cell] += h.coefficient / volume;
+            exchange.beta_velocity[h.cell] += h.coefficient * h.velocity / volume;
+        }
+    }
+    gas.exchange = exchange;
+}
+
+/// The cell holding `p`, or the nearest one for a point outside the grid.
+fn nearest_cell(grid: &crate::fluid_grid::FluidGrid, p: DVec3) -> usize {
+    let rel = ((p - grid.origin) / grid.spacing).floor();
+    let c = [0, 1, 2].map(|a| {
+        if rel[a].is_nan() || rel[a] < 0.0 {
+            0
+        } else {
+            (rel[a] as usize).min(grid.dims[a] - 1)
+        }
+    });
+    grid.flat(c[0], c[1], c[2])
+}
