@@ -20,6 +20,9 @@ use bevy_ecs::prelude::*;
 use glam::DVec3;
 use rayon::prelude::*;
 
+/// Most neighbour-grid cells per particle: a box mostly empty gets larger cells.
+const MAX_CELLS_PER_PARTICLE: usize = 8;
+
 /// Particles handled by one parallel task of the list build.
 const BUILD_CHUNK: usize = 512;
 
@@ -129,7 +132,7 @@ impl NeighbourList {
         let n = arrays.len();
         let same_particles = n == self.reference_position.len();
         let reach = arrays.geometry.iter().map(|s| 2.0 * (s.half_shaft + s.radius)).fold(0.0, f64::max) + self.skin;
-        let grid = CellGrid::new(domain, reach);
+        let grid = CellGrid::new(domain, reach, n);
         self.bin(&arrays.geometry, &grid);
         // Renumber in cell order: new index k is old index cell_members[k].
         let permutation = std::mem::take(&mut self.cell_members);
@@ -364,9 +367,16 @@ struct CellGrid {
 }
 
 impl CellGrid {
-    fn new(domain: &Domain, reach: f64) -> Self {
+    /// Cells no smaller than `reach`, and no more of them than `MAX_CELLS_PER_PARTICLE` per
+    /// particle (larger cells in a sparse box), so the binning stays linear in the particles.
+    fn new(domain: &Domain, reach: f64, particles: usize) -> Self {
         let size = domain.size();
-        let dims = [0, 1, 2].map(|a| ((size[a] / reach).floor() as usize).clamp(1, 1 << 10));
+        let limit = (MAX_CELLS_PER_PARTICLE * particles).max(64) as f64;
+        let mut cell = reach;
+        while (size / cell).floor().max(DVec3::ONE).element_product() > limit {
+            cell *= 1.25;
+        }
+        let dims = [0, 1, 2].map(|a| ((size[a] / cell).floor() as usize).max(1));
         let inverse_cell = DVec3::new(dims[0] as f64 / size.x, dims[1] as f64 / size.y, dims[2] as f64 / size.z);
         Self {
             origin: domain.min,
