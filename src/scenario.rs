@@ -107,6 +107,30 @@ fn default_pressure_tolerance() -> f64 {
     1e-8
 }
 
+impl Scenario {
+    /// A scenario with the given box, particles, contact law (for particles and walls alike),
+    /// time step and end time, and every other field at the default a scenario file gets when
+    /// it leaves the field out.
+    pub fn new(size: DVec3, particles: ParticleSpec, contact: ContactSpec, time_step: f64, end_time: f64) -> Self {
+        Self {
+            domain: DomainSpec { size },
+            particles,
+            contact,
+            wall_contact: contact,
+            rolling: RollingModel::default(),
+            normal_damping: NormalDamping::default(),
+            gravity: default_gravity(),
+            time_step,
+            end_time,
+            neighbour_skin: default_skin(),
+            stop_when_at_rest: None,
+            output: OutputSpec::default(),
+            motion: Motion::default(),
+            gas: None,
+        }
+    }
+}
+
 fn default_gravity() -> DVec3 {
     DVec3::new(0.0, 0.0, -9.81)
 }
@@ -152,6 +176,18 @@ pub struct ParticleSpec {
     pub density: f64,
     /// How the particles come into being.
     pub creation: CreationSpec,
+}
+
+impl ParticleSpec {
+    /// Spherocylinders of total length `length` and width `diameter` (m), solid density
+    /// `density` (kg/m³), created by `creation`.
+    pub fn spherocylinders(creation: CreationSpec, length: f64, diameter: f64, density: f64) -> Self {
+        Self {
+            shape: ShapeSpec::Spherocylinder { length, diameter },
+            density,
+            creation,
+        }
+    }
 }
 
 /// How the particles are created.

@@ -31,10 +31,9 @@
 use glam::{DQuat, DVec3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use spheroflow::scenario::{ContactSpec, CreationSpec, DomainSpec, OutputSpec, ParticleSpec, Scenario, ShapeSpec};
+use spheroflow::scenario::{ContactSpec, CreationSpec, ParticleSpec, Scenario};
 use spheroflow::simulation::{ParticleInit, ParticleSnapshot, Simulation};
 use spheroflow::validate::{RunPlan, validate};
-use spheroflow_systems::contact_law::{NormalDamping, RollingModel};
 use spheroflow_systems::segment::closest_points;
 use std::collections::HashSet;
 use std::path::Path;
@@ -58,27 +57,19 @@ fn plan(dt: f64, edge: f64, count: usize, seed: u64) -> RunPlan {
         rolling_friction: 0.0,
     };
     let scenario = Scenario {
-        domain: DomainSpec { size: DVec3::splat(edge) },
-        particles: ParticleSpec {
-            shape: ShapeSpec::Spherocylinder {
-                length: LENGTH,
-                diameter: DIAMETER,
-            },
-            density: 1395.0,
-            creation: CreationSpec::RandomInsertion { count, region: None, seed },
-        },
-        contact,
-        wall_contact: contact,
-        rolling: RollingModel::Epsd2,
-        normal_damping: NormalDamping::ExactRestitution,
         gravity: DVec3::ZERO,
-        time_step: dt,
-        end_time: 1.0,
-        neighbour_skin: 5e-4,
-        stop_when_at_rest: None,
-        output: OutputSpec::default(),
-        motion: Default::default(),
-        gas: None,
+        ..Scenario::new(
+            DVec3::splat(edge),
+            ParticleSpec::spherocylinders(
+                CreationSpec::RandomInsertion { count, region: None, seed },
+                LENGTH,
+                DIAMETER,
+                1395.0,
+            ),
+            contact,
+            dt,
+            1.0,
+        )
     };
     validate(scenario, Path::new("inline.ron")).expect("valid scenario")
 }

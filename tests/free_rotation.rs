@@ -16,10 +16,9 @@
 //! 1e5 steps) should show; the RK4 reference (step dt/4, ω dt/4 ≤ 4e-4) is accurate to ≈ 1e-12.
 
 use glam::{DQuat, DVec3};
-use spheroflow::scenario::{ContactSpec, CreationSpec, DomainSpec, ExplicitParticle, OutputSpec, ParticleSpec, Scenario, ShapeSpec};
+use spheroflow::scenario::{ContactSpec, CreationSpec, ExplicitParticle, ParticleSpec, Scenario};
 use spheroflow::simulation::Simulation;
 use spheroflow::validate::validate;
-use spheroflow_systems::contact_law::{NormalDamping, RollingModel};
 use spheroflow_systems::shape::MassProperties;
 use std::f64::consts::TAU;
 use std::path::Path;
@@ -40,31 +39,26 @@ fn lone_particle(length: f64, diameter: f64, stiffness: f64, axis: DVec3, angula
         rolling_friction: 0.46,
     };
     let scenario = Scenario {
-        domain: DomainSpec { size: DVec3::ONE },
-        particles: ParticleSpec {
-            shape: ShapeSpec::Spherocylinder { length, diameter },
-            density: 1395.0,
-            creation: CreationSpec::Explicit {
-                particles: vec![ExplicitParticle {
-                    position: DVec3::splat(0.5),
-                    axis,
-                    velocity: DVec3::ZERO,
-                    angular_velocity,
-                }],
-            },
-        },
-        contact,
-        wall_contact: contact,
-        rolling: RollingModel::Epsd2,
-        normal_damping: NormalDamping::ExactRestitution,
         gravity: DVec3::ZERO,
-        time_step: DT,
-        end_time: 1.0,
-        neighbour_skin: 5e-4,
-        stop_when_at_rest: None,
-        output: OutputSpec::default(),
-        motion: Default::default(),
-        gas: None,
+        ..Scenario::new(
+            DVec3::ONE,
+            ParticleSpec::spherocylinders(
+                CreationSpec::Explicit {
+                    particles: vec![ExplicitParticle {
+                        position: DVec3::splat(0.5),
+                        axis,
+                        velocity: DVec3::ZERO,
+                        angular_velocity,
+                    }],
+                },
+                length,
+                diameter,
+                1395.0,
+            ),
+            contact,
+            DT,
+            1.0,
+        )
     };
     let plan = validate(scenario, Path::new("inline.ron")).expect("valid scenario");
     Simulation::new(plan, 1).expect("simulation")

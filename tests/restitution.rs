@@ -29,10 +29,10 @@
 //! of the 1 % tolerance.
 
 use glam::DVec3;
-use spheroflow::scenario::{ContactSpec, CreationSpec, DomainSpec, ExplicitParticle, OutputSpec, ParticleSpec, Scenario, ShapeSpec};
+use spheroflow::scenario::{ContactSpec, CreationSpec, ExplicitParticle, ParticleSpec, Scenario};
 use spheroflow::simulation::{ParticleSnapshot, Simulation};
 use spheroflow::validate::validate;
-use spheroflow_systems::contact_law::{NormalDamping, RollingModel};
+use spheroflow_systems::contact_law::NormalDamping;
 use std::path::Path;
 
 /// Paper particle: total length L (m).
@@ -84,27 +84,15 @@ fn scenario(particles: Vec<ExplicitParticle>, e: f64, friction: f64, damping: No
         rolling_friction: 0.0,
     };
     Scenario {
-        domain: DomainSpec { size: DVec3::splat(0.06) },
-        particles: ParticleSpec {
-            shape: ShapeSpec::Spherocylinder {
-                length: LENGTH,
-                diameter: DIAMETER,
-            },
-            density: DENSITY,
-            creation: CreationSpec::Explicit { particles },
-        },
-        contact,
-        wall_contact: contact,
-        rolling: RollingModel::Epsd2,
         normal_damping: damping,
         gravity: DVec3::ZERO,
-        time_step: DT,
-        end_time: 1.0,
-        neighbour_skin: 5e-4,
-        stop_when_at_rest: None,
-        output: OutputSpec::default(),
-        motion: Default::default(),
-        gas: None,
+        ..Scenario::new(
+            DVec3::splat(0.06),
+            ParticleSpec::spherocylinders(CreationSpec::Explicit { particles }, LENGTH, DIAMETER, DENSITY),
+            contact,
+            DT,
+            1.0,
+        )
     }
 }
 

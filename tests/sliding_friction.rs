@@ -19,11 +19,11 @@
 //! balance; given `v₀ = 0.2 m/s` along its axis (+x).
 
 use glam::{DQuat, DVec3};
-use spheroflow::scenario::{ContactSpec, CreationSpec, DomainSpec, ExplicitParticle, OutputSpec, ParticleSpec, Scenario, ShapeSpec};
+use spheroflow::scenario::{ContactSpec, CreationSpec, ExplicitParticle, ParticleSpec, Scenario};
 use spheroflow::simulation::{ParticleInit, Simulation};
 use spheroflow::validate::validate;
 use spheroflow_systems::components::ContactForce;
-use spheroflow_systems::contact_law::{NormalDamping, RollingModel};
+use spheroflow_systems::contact_law::RollingModel;
 use std::path::Path;
 
 const LENGTH: f64 = 0.012;
@@ -57,37 +57,28 @@ fn slide(mu: f64, mu_r: f64, rolling: RollingModel, extra: f64) -> (Vec<Sample>,
     };
     let r = 0.5 * DIAMETER;
     let scenario = Scenario {
-        domain: DomainSpec {
-            size: DVec3::new(0.1, 0.04, 0.04),
-        },
-        particles: ParticleSpec {
-            shape: ShapeSpec::Spherocylinder {
-                length: LENGTH,
-                diameter: DIAMETER,
-            },
-            density: 1395.0,
-            // Only for validation; the particle is placed below with `with_particles`.
-            creation: CreationSpec::Explicit {
-                particles: vec![ExplicitParticle {
-                    position: DVec3::new(0.03, 0.02, r),
-                    axis: DVec3::X,
-                    velocity: DVec3::ZERO,
-                    angular_velocity: DVec3::ZERO,
-                }],
-            },
-        },
-        contact,
-        wall_contact: contact,
         rolling,
-        normal_damping: NormalDamping::ExactRestitution,
         gravity: DVec3::new(0.0, 0.0, -G),
-        time_step: DT,
-        end_time: 1.0,
-        neighbour_skin: 5e-4,
-        stop_when_at_rest: None,
-        output: OutputSpec::default(),
-        motion: Default::default(),
-        gas: None,
+        ..Scenario::new(
+            DVec3::new(0.1, 0.04, 0.04),
+            // Only for validation; the particle is placed below with `with_particles`.
+            ParticleSpec::spherocylinders(
+                CreationSpec::Explicit {
+                    particles: vec![ExplicitParticle {
+                        position: DVec3::new(0.03, 0.02, r),
+                        axis: DVec3::X,
+                        velocity: DVec3::ZERO,
+                        angular_velocity: DVec3::ZERO,
+                    }],
+                },
+                LENGTH,
+                DIAMETER,
+                1395.0,
+            ),
+            contact,
+            DT,
+            1.0,
+        )
     };
     let plan = validate(scenario, Path::new("inline.ron")).expect("valid scenario");
     let m = plan.mass.mass;
