@@ -1,10 +1,12 @@
-//! Determinism: the same scenario and seed give bit-identical states whatever the thread count.
+//! Determinism: the same scenario and seed give bit-identical states whatever the thread count,
+//! with and without a coupled gas.
 //! Forces are summed per particle in list order, never by racing threads, so the hash of every
 //! position, orientation, velocity and angular momentum must match exactly (no tolerance).
 
 use spheroflow::parse::parse_scenario;
 use spheroflow::simulation::Simulation;
 use spheroflow::validate::validate;
+use spheroflow_systems::gas_fields::GasFields;
 use std::path::Path;
 
 const SCENARIO: &str = r#"
@@ -22,25 +24,49 @@ Scenario(
 )
 "#;
 
-fn final_hash(threads: usize) -> (u64, u64) {
+/// The same bed with a gas blowing through it (two-way coupling, satellite-point void fraction,
+/// pressure solve): the gas fields and the particles must be bit-identical too.
+fn with_gas() -> String {
+    SCENARIO.replace("size: (0.04, 0.04, 0.12)", "size: (0.045, 0.045, 0.12)").replace(
+        "end_time: 0.03,",
+        "end_time: 0.03,\n    gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: 1.5)),",
+    )
+}
+
+fn final_hash(text: &str, threads: usize) -> (u64, u64) {
     let path = Path::new("determinism.ron");
-    let plan = validate(parse_scenario(SCENARIO, path).unwrap(), path).unwrap();
+    let plan = validate(parse_scenario(text, path).unwrap(), path).unwrap();
     let steps = plan.steps;
     let mut sim = Simulation::new(plan, threads).unwrap();
     for _ in 0..steps {
         sim.step();
     }
     let builds = sim.world.resource::<spheroflow_systems::neighbours::NeighbourList>().builds;
-    (sim.state_hash(), builds)
+    let mut hash = sim.state_hash();
+    if let Some(gas) = sim.world.get_resource::<GasFields>() {
+        for v in gas
+            .u
+            .iter()
+            .chain(&gas.v)
+            .chain(&gas.w)
+            .chain(&gas.pressure)
+            .chain(&gas.void_fraction)
+        {
+            hash = (hash ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    (hash, builds)
 }
 
 #[test]
 fn one_and_two_threads_give_bit_identical_states() {
-    let (one, builds) = final_hash(1);
-    let (two, _) = final_hash(2);
-    // The run must exercise list rebuilds and contacts, or the comparison proves little.
-    assert!(builds > 10, "only {builds} neighbour builds");
-    assert_eq!(one, two, "1 thread: {one:016x}, 2 threads: {two:016x}");
-    let (three, _) = final_hash(3);
-    assert_eq!(one, three, "1 thread: {one:016x}, 3 threads: {three:016x}");
+    for text in [SCENARIO.to_string(), with_gas()] {
+        let (one, builds) = final_hash(&text, 1);
+        let (two, _) = final_hash(&text, 2);
+        // The run must exercise list rebuilds and contacts, or the comparison proves little.
+        assert!(builds > 10, "only {builds} neighbour builds");
+        assert_eq!(one, two, "1 thread: {one:016x}, 2 threads: {two:016x}");
+        let (three, _) = final_hash(&text, 3);
+        assert_eq!(one, three, "1 thread: {one:016x}, 3 threads: {three:016x}");
+    }
 }
