@@ -49,6 +49,25 @@ impl FluidGrid {
         self.origin + (DVec3::new(i as f64, j as f64, k as f64) + 0.5) * self.spacing
     }
 
+    /// The cell holding point `p`, or for a point outside the grid the nearest cell (each index
+    /// clamped to the grid).
+    #[inline]
+    pub fn nearest_cell(&self, p: DVec3) -> usize {
+        self.nearest_cell_in_cell_units((p - self.origin) / self.spacing)
+    }
+
+    /// [`Self::nearest_cell`] of a point given in cell units, `(p − origin) / spacing`.
+    /// Inside the grid it agrees with [`Self::cell_of`]: truncation is the floor for `x ≥ 0`,
+    /// `max` sends negatives and NaN to 0, and `as usize` saturates.
+    #[inline]
+    pub fn nearest_cell_in_cell_units(&self, rel: DVec3) -> usize {
+        self.flat(
+            clamped_index(rel.x, self.dims[0]),
+            clamped_index(rel.y, self.dims[1]),
+            clamped_index(rel.z, self.dims[2]),
+        )
+    }
+
     /// The cell holding point `p`; points on the upper faces of the grid belong to the last cell,
     /// points outside the grid to none.
     #[inline]
@@ -64,4 +83,10 @@ impl FluidGrid {
         }
         Some(self.flat(c[0], c[1], c[2]))
     }
+}
+
+/// Index along one axis of the cell at coordinate `x` in cell units, clamped to `[0, dim − 1]`.
+#[inline]
+pub fn clamped_index(x: f64, dim: usize) -> usize {
+    (x.max(0.0) as usize).min(dim - 1)
 }

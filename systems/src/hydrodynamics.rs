@@ -108,7 +108,7 @@ pub fn compute_drag(
         .collect::<Vec<_>>()
         .par_iter()
         .map(|(pose, velocity, shape, _)| {
-            let cell = nearest_cell(&grid, pose.position);
+            let cell = grid.nearest_cell(pose.position);
             let voidage = fields.void_fraction[cell];
             let slip = fields.cell_velocity(cell) - velocity.linear;
             let d = drag(shape, &properties, &coupling.drag, pose.axis(), slip, voidage);
@@ -137,17 +137,4 @@ pub fn compute_drag(
         }
     }
     gas.exchange = exchange;
-}
-
-/// The cell holding `p`, or the nearest one for a point outside the grid.
-fn nearest_cell(grid: &crate::fluid_grid::FluidGrid, p: DVec3) -> usize {
-    let rel = ((p - grid.origin) / grid.spacing).floor();
-    let c = [0, 1, 2].map(|a| {
-        if rel[a].is_nan() || rel[a] < 0.0 {
-            0
-        } else {
-            (rel[a] as usize).min(grid.dims[a] - 1)
-        }
-    });
-    grid.flat(c[0], c[1], c[2])
 }

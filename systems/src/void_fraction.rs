@@ -19,7 +19,7 @@
 //! cells serially, in particle order.
 
 use crate::components::{Pose, axis_of};
-use crate::fluid_grid::FluidGrid;
+use crate::fluid_grid::{FluidGrid, clamped_index};
 use crate::shape::Shape;
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
@@ -73,24 +73,10 @@ pub struct CellShare {
     pub volume: f64,
 }
 
-/// Index along one axis of the cell holding relative coordinate `x` (position in cell units),
-/// clamped to `[0, dim − 1]`: the nearest cell for points outside the grid. Inside the grid it
-/// agrees with [`FluidGrid::cell_of`]: truncation is the floor for `x ≥ 0` (and one instruction,
-/// where `floor` may be a library call), `max` sends negatives and NaN to 0, and `as usize`
-/// saturates.
-#[inline]
-fn clamped_index(x: f64, dim: usize) -> usize {
-    (x.max(0.0) as usize).min(dim - 1)
-}
-
 /// Flat index of the cell holding the point at relative coordinates `rel`, clamped to the grid.
 #[inline]
 fn clamped_cell(grid: &FluidGrid, rel: DVec3) -> usize {
-    grid.flat(
-        clamped_index(rel.x, grid.dims[0]),
-        clamped_index(rel.y, grid.dims[1]),
-        clamped_index(rel.z, grid.dims[2]),
-    )
+    grid.nearest_cell_in_cell_units(rel)
 }
 
 /// Position of `p` in cell units, `(p − origin) / spacing`, as [`FluidGrid::cell_of`] computes it.
