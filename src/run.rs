@@ -10,7 +10,7 @@ use crate::vtk::{Collection, gas_vti, particles_vtp};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use spheroflow_systems::contact::ContactResults;
-use spheroflow_systems::gas_fields::GasFields;
+use spheroflow_systems::gas_fields::{GasFields, GasSettings};
 use spheroflow_systems::neighbours::NeighbourList;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -53,10 +53,10 @@ fn log_line(sim: &mut Simulation) -> LogLine {
         contacts_wall,
         max_overlap_over_width: max_overlap / sim.plan.shape.width(),
         neighbour_builds: sim.world.resource::<NeighbourList>().builds,
-        gas: sim.world.get_resource::<GasFields>().map(|gas| {
-            let density = sim.plan.gas.as_ref().map_or(1.2, |g| g.settings.density);
-            gas_balance(gas, density)
-        }),
+        gas: sim
+            .world
+            .get_resource::<GasFields>()
+            .map(|gas| gas_balance(gas, sim.world.resource::<GasSettings>().density)),
     }
 }
 

@@ -122,16 +122,20 @@ impl Simulation {
                 })
                 .collect(),
             CreationSpec::Checkpoint { path } => {
+                // `validate` has read and checked it; a plan built without it reads it here.
                 let checkpoint = match checked {
                     Some(c) => c,
-                    None => Checkpoint::read(&plan.base_dir().join(path))?,
+                    None => {
+                        let c = Checkpoint::read(&plan.base_dir().join(path))?;
+                        if let Some(reason) = c.mismatch(&plan.shape, plan.scenario.particles.density, &plan.domain) {
+                            return Err(SetupError::Mismatch {
+                                path: path.display().to_string(),
+                                reason,
+                            });
+                        }
+                        c
+                    }
                 };
-                if let Some(reason) = checkpoint.mismatch(&plan.shape, plan.scenario.particles.density, &plan.domain) {
-                    return Err(SetupError::Mismatch {
-                        path: path.display().to_string(),
-                        reason,
-                    });
-                }
                 let particles = ParticleInit::from_checkpoint(&checkpoint);
                 history = Some((checkpoint.pair_history, checkpoint.wall_history));
                 particles
@@ -188,8 +192,7 @@ impl Simulation {
                 })
                 .collect::<Vec<_>>(),
         );
-        let gas = plan.gas.clone();
-        if let Some(g) = &gas {
+        if let Some(g) = &plan.gas {
             world.insert_resource(GasFields::new(g.grid, g.settings.inflow_velocity));
             world.insert_resource(g.settings);
             world.insert_resource(g.coupling);

@@ -15,6 +15,7 @@
 //! tangential velocity; the top face holds `p = 0` with zero-gradient velocity; the side walls are
 //! no-slip.
 
+use crate::fluid_grid::FluidGrid;
 use crate::gas_fields::{GasFields, GasSettings};
 use crate::pressure_poisson::{FaceCoefficients, SolveReport, solve};
 use rayon::prelude::*;
@@ -74,6 +75,16 @@ fn is_free_face(fields: &GasFields, a: usize, idx: [usize; 3]) -> bool {
     idx[a] > 0 && (idx[a] < n || a == 2)
 }
 
+/// The cells a free face of component `a` separates: the one below it along `a`, and the one
+/// above it, or `None` for a top face (whose other side is the outlet).
+#[inline]
+fn adjacent_cells(g: &FluidGrid, a: usize, idx: [usize; 3]) -> (usize, Option<usize>) {
+    let mut lo = idx;
+    lo[a] -= 1;
+    let above = (idx[a] < g.dims[a]).then(|| g.flat(idx[0], idx[1], idx[2]));
+    (g.flat(lo[0], lo[1], lo[2]), above)
+}
+
 /// The predicted velocity `u*` of component `a` at an interior face.
 fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f64 {
     let g = &fields.grid;
@@ -94,13 +105,13 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
         o[b] = d;
         o
     };
-    // The two cells this face separates: `lo` below along a, `hi` above.
+    // The two cells this face separates (the top face has only the one below).
     let mut lo = idx;
     lo[a] -= 1;
-    let top_face = idx[a] == g.dims[a];
-    let hi = if top_face { lo } else { idx };
-    let cell_lo = g.flat(lo[0], lo[1], lo[2]);
-    let cell_hi = g.flat(hi[0], hi[1], hi[2]);
+    let hi = if idx[a] == g.dims[a] { lo } else { idx };
+    let (cell_lo, above) = adjacent_cells(g, a, idx);
+    let top_face = above.is_none();
+    let cell_hi = above.unwrap_or(cell_lo);
     let eps = fields.face_void_fraction(a, idx[0], idx[1], idx[2]);
     let ex = &fields.exchange;
     let beta = 0.5 * (ex.beta[cell_lo] + ex.beta[cell_hi]);
@@ -172,10 +183,8 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
         if !is_free_face(fields, a, idx) {
             return 0.0;
         }
-        let mut lo = idx;
-        lo[a] -= 1;
-        let hi = if idx[a] == g.dims[a] { lo } else { idx };
-        let beta = 0.5 * (fields.exchange.beta[g.flat(lo[0], lo[1], lo[2])] + fields.exchange.beta[g.flat(hi[0], hi[1], hi[2])]);
+        let (below, above) = adjacent_cells(&g, a, idx);
+        let beta = 0.5 * (fields.exchange.beta[below] + fields.exchange.beta[above.unwrap_or(below)]);
         let eps = fields.face_void_fraction(a, idx[0], idx[1], idx[2]);
         // The top face's neighbour is the outlet half a cell away; the ghost formulation of the
         // solver doubles the coefficient there, so it is given for a full cell here.
@@ -230,14 +239,10 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
                 return;
             }
             let eps = snapshot.face_void_fraction(a, idx[0], idx[1], idx[2]);
-            let mut lo = idx;
-            lo[a] -= 1;
-            let below = correction[g.flat(lo[0], lo[1], lo[2])];
-            let above = if idx[a] == g.dims[a] {
-                -below
-            } else {
-                correction[g.flat(idx[0], idx[1], idx[2])]
-            };
+            let (cell_below, cell_above) = adjacent_cells(&g, a, idx);
+            let below = correction[cell_below];
+            // Beyond the top face: the ghost value −δp of the fixed outlet pressure.
+            let above = cell_above.map_or(-below, |c| correction[c]);
             // c = ε a / h², so a ∇δp = (c h²/ε)(above − below)/h = c h (above − below)/ε.
             *value -= coefficients[f] * h[a] * (above - below) / eps;
         });
