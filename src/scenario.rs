@@ -7,6 +7,7 @@ use spheroflow_systems::contact_law::{NormalDamping, RollingModel};
 use spheroflow_systems::drag_closure::DragOptions;
 use spheroflow_systems::hydrodynamics::CouplingMode;
 use spheroflow_systems::schedule::Motion;
+use spheroflow_systems::turbulence::{KEpsilonConstants, Turbulence};
 use spheroflow_systems::void_fraction::{DEFAULT_VOID_FLOOR, VoidFractionMethod};
 use std::path::PathBuf;
 
@@ -85,6 +86,95 @@ pub struct GasSpec {
     /// Relative residual of the pressure solve.
     #[serde(default = "default_pressure_tolerance")]
     pub pressure_tolerance: f64,
+    /// Turbulence model: `KEpsilon` (default, the paper's) or `Laminar`.
+    #[serde(default)]
+    pub turbulence: Turbulence,
+    /// Constants and inflow turbulence of the k–ε model (read when `turbulence` is `KEpsilon`).
+    #[serde(default)]
+    pub k_epsilon: KEpsilonSpec,
+}
+
+/// The k–ε model's constants (SPEC §4 defaults) and the turbulence of the inflow.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KEpsilonSpec {
+    /// `C_μ` (default 0.09).
+    #[serde(default = "default_c_mu")]
+    pub c_mu: f64,
+    /// `C_1` (default 1.44).
+    #[serde(default = "default_c_1")]
+    pub c_1: f64,
+    /// `C_2` (default 1.92).
+    #[serde(default = "default_c_2")]
+    pub c_2: f64,
+    /// `σ_k` (default 1.0).
+    #[serde(default = "default_sigma_k")]
+    pub sigma_k: f64,
+    /// `σ_ε` (default 1.3).
+    #[serde(default = "default_sigma_epsilon")]
+    pub sigma_epsilon: f64,
+    /// von Kármán constant κ of the wall functions (default 0.41).
+    #[serde(default = "default_kappa")]
+    pub kappa: f64,
+    /// Log-law constant E of the wall functions (default 9.8).
+    #[serde(default = "default_log_law_e")]
+    pub log_law_e: f64,
+    /// Inflow turbulence intensity I in (0, 1): `k_in = 3/2 (I V_f)²` (default 0.05).
+    #[serde(default = "default_inflow_intensity")]
+    pub inflow_intensity: f64,
+    /// Inflow length scale ℓ (m): `ε_in = C_μ^¾ k_in^{3/2} / ℓ`; `None` takes 0.07 times the
+    /// hydraulic diameter of the box's cross-section.
+    #[serde(default)]
+    pub inflow_length_scale: Option<f64>,
+}
+
+impl Default for KEpsilonSpec {
+    fn default() -> Self {
+        let c = KEpsilonConstants::default();
+        Self {
+            c_mu: c.c_mu,
+            c_1: c.c_1,
+            c_2: c.c_2,
+            sigma_k: c.sigma_k,
+            sigma_epsilon: c.sigma_epsilon,
+            kappa: c.kappa,
+            log_law_e: c.log_law_e,
+            inflow_intensity: default_inflow_intensity(),
+            inflow_length_scale: None,
+        }
+    }
+}
+
+fn default_c_mu() -> f64 {
+    KEpsilonConstants::default().c_mu
+}
+
+fn default_c_1() -> f64 {
+    KEpsilonConstants::default().c_1
+}
+
+fn default_c_2() -> f64 {
+    KEpsilonConstants::default().c_2
+}
+
+fn default_sigma_k() -> f64 {
+    KEpsilonConstants::default().sigma_k
+}
+
+fn default_sigma_epsilon() -> f64 {
+    KEpsilonConstants::default().sigma_epsilon
+}
+
+fn default_kappa() -> f64 {
+    KEpsilonConstants::default().kappa
+}
+
+fn default_log_law_e() -> f64 {
+    KEpsilonConstants::default().log_law_e
+}
+
+fn default_inflow_intensity() -> f64 {
+    0.05
 }
 
 fn default_gas_density() -> f64 {

@@ -19,6 +19,7 @@ use spheroflow_systems::particle_arrays::ParticleArrays;
 use spheroflow_systems::schedule::{Motion, Phase, PhaseTimings, StepBuilder, SystemCatalog};
 use spheroflow_systems::shape::{MassProperties, Shape};
 use spheroflow_systems::time::{SimulationClock, TimeStep};
+use spheroflow_systems::turbulence::{KEpsilonSettings, TurbulenceFields, solve_turbulence};
 use spheroflow_systems::void_fraction::SolidVolumeMapper;
 
 /// Why a simulation could not be set up.
@@ -193,7 +194,12 @@ impl Simulation {
                 .collect::<Vec<_>>(),
         );
         if let Some(g) = &plan.gas {
-            world.insert_resource(GasFields::new(g.grid, g.settings.inflow_velocity));
+            let mut fields = GasFields::new(g.grid, g.settings.inflow_velocity);
+            if let Some(model) = &g.k_epsilon {
+                fields.turbulence = Some(TurbulenceFields::inflow(&g.grid, &g.settings, model));
+                world.insert_resource(*model);
+            }
+            world.insert_resource(fields);
             world.insert_resource(g.settings);
             world.insert_resource(g.coupling);
             world.insert_resource(VoidFractionState {
@@ -218,8 +224,11 @@ impl Simulation {
         if world.contains_resource::<GasFields>() {
             builder
                 .add_coupled(Phase::VoidFraction, map_void_fraction)
-                .add_coupled(Phase::FluidSolve, solve_gas)
-                .add_coupled(Phase::Hydrodynamics, compute_drag);
+                .add_coupled(Phase::FluidSolve, solve_gas);
+            if world.contains_resource::<KEpsilonSettings>() {
+                builder.add_coupled(Phase::FluidSolve, solve_turbulence);
+            }
+            builder.add_coupled(Phase::Hydrodynamics, compute_drag);
         }
         let (mut schedule, catalog) = if timed { builder.with_timings() } else { builder }.finish();
         schedule.initialize(world).expect("the step graph has no cycles");

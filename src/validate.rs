@@ -13,6 +13,7 @@ use spheroflow_systems::fluid_grid::FluidGrid;
 use spheroflow_systems::gas_fields::GasSettings;
 use spheroflow_systems::hydrodynamics::Coupling;
 use spheroflow_systems::shape::{MassProperties, Shape};
+use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, Turbulence};
 use spheroflow_systems::void_fraction::VoidFractionMethod;
 use std::path::{Path, PathBuf};
 
@@ -58,7 +59,13 @@ pub struct GasPlan {
     pub coupling: Coupling,
     /// How particle volume is mapped to cells.
     pub void_fraction: VoidFractionMethod,
+    /// The k–ε model, or `None` for a laminar gas.
+    pub k_epsilon: Option<KEpsilonSettings>,
 }
+
+/// Default inflow length scale as a fraction of the hydraulic diameter of the box's cross-section
+/// (the usual estimate for developed flow in a duct, ℓ ≈ 0.07 D_h).
+pub const INFLOW_LENGTH_SCALE_PER_HYDRAULIC_DIAMETER: f64 = 0.07;
 
 impl RunPlan {
     /// Undamped particle–particle collision time `π √(m*/k_n)` with `m* = m/2` (s).
@@ -302,6 +309,24 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
     {
         checks.refuse("gas.void_fraction.points", points, "must be at least 1");
     }
+    let ke = &g.k_epsilon;
+    for (field, value) in [
+        ("gas.k_epsilon.c_mu", ke.c_mu),
+        ("gas.k_epsilon.c_1", ke.c_1),
+        ("gas.k_epsilon.c_2", ke.c_2),
+        ("gas.k_epsilon.sigma_k", ke.sigma_k),
+        ("gas.k_epsilon.sigma_epsilon", ke.sigma_epsilon),
+        ("gas.k_epsilon.kappa", ke.kappa),
+        ("gas.k_epsilon.log_law_e", ke.log_law_e),
+    ] {
+        checks.positive(field, value);
+    }
+    if !(ke.inflow_intensity > 0.0 && ke.inflow_intensity < 1.0) {
+        checks.refuse("gas.k_epsilon.inflow_intensity", ke.inflow_intensity, "must lie in (0, 1)");
+    }
+    if let Some(length) = ke.inflow_length_scale {
+        checks.positive("gas.k_epsilon.inflow_length_scale", length);
+    }
     let mut interval = 1;
     if checks.positive("gas.time_step", g.time_step) && scenario.time_step > 0.0 {
         let ratio = g.time_step / scenario.time_step;
@@ -321,6 +346,23 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
         return None;
     }
     let dims = (size / g.cell_size).round();
+    let hydraulic_diameter = 2.0 * size.x * size.y / (size.x + size.y);
+    let k_epsilon = (g.turbulence == Turbulence::KEpsilon).then(|| KEpsilonSettings {
+        constants: KEpsilonConstants {
+            c_mu: ke.c_mu,
+            c_1: ke.c_1,
+            c_2: ke.c_2,
+            sigma_k: ke.sigma_k,
+            sigma_epsilon: ke.sigma_epsilon,
+            kappa: ke.kappa,
+            log_law_e: ke.log_law_e,
+            ..KEpsilonConstants::default()
+        },
+        inflow_intensity: ke.inflow_intensity,
+        inflow_length_scale: ke
+            .inflow_length_scale
+            .unwrap_or(INFLOW_LENGTH_SCALE_PER_HYDRAULIC_DIAMETER * hydraulic_diameter),
+    });
     Some(GasPlan {
         grid: FluidGrid {
             origin: DVec3::ZERO,
@@ -343,6 +385,7 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
             void_floor: g.void_floor,
         },
         void_fraction: g.void_fraction,
+        k_epsilon,
     })
 }
 

@@ -67,7 +67,9 @@ pub fn particles_vtp(particles: &[ParticleSnapshot]) -> String {
 }
 
 /// The gas grid as VTK image data (`.vti`) with cell data: void fraction, interstitial velocity
-/// (cell centre), pressure, and the drag exchange coefficient β.
+/// (cell centre), pressure, the drag exchange coefficient β, and with the k–ε model the
+/// turbulent kinetic energy `k`, its dissipation `epsilon` and the eddy viscosity
+/// `eddy_viscosity` (μ_t).
 pub fn gas_vti(gas: &GasFields) -> String {
     let g = &gas.grid;
     let [nx, ny, nz] = g.dims;
@@ -84,6 +86,11 @@ pub fn gas_vti(gas: &GasFields) -> String {
     vector_array(&mut s, "velocity", (0..g.cell_count()).map(|c| gas.cell_velocity(c)));
     scalar_array(&mut s, "pressure", gas.pressure.iter().copied());
     scalar_array(&mut s, "drag_coefficient_beta", gas.exchange.beta.iter().copied());
+    if let Some(t) = &gas.turbulence {
+        scalar_array(&mut s, "k", t.k.iter().copied());
+        scalar_array(&mut s, "epsilon", t.epsilon.iter().copied());
+        scalar_array(&mut s, "eddy_viscosity", t.eddy_viscosity.iter().copied());
+    }
     s.push_str("      </CellData>\n    </Piece>\n  </ImageData>\n</VTKFile>\n");
     s
 }

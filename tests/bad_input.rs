@@ -579,6 +579,10 @@ bad_input! {
         "[0.03, 0.03, 0.2]",
         &["overlaps particle 0 by 3.000e-3 m", "more than 1 % of their width (3.000e-5 m)"],
     )]);
+    /// A gas (valid in every other key) whose k–ε constant is `c_mu: -0.09`.
+    k_epsilon_negative_c_mu => Expect::Invalid(&[refused("gas.k_epsilon.c_mu", "-0.09", &["must be a finite number > 0"])]);
+    /// A gas (valid in every other key) whose inflow turbulence intensity is `1.5`.
+    k_epsilon_intensity_above_one => Expect::Invalid(&[refused("gas.k_epsilon.inflow_intensity", "1.5", &["must lie in (0, 1)"])]);
 }
 
 /// `run` refuses the thin region too, before the world is built (no insertion is tried).

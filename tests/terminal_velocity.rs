@@ -27,7 +27,7 @@ Scenario(
     wall_contact: ContactSpec(normal_stiffness: 100.0, restitution: 0.43, friction: 0.46),
     time_step: 1.0e-4,
     end_time: 6.0,
-    gas: Some(GasSpec(cell_size: 1.0, inflow_velocity: 0.0, coupling: OneWay, time_step: 1.0e-3)),
+    gas: Some(GasSpec(cell_size: 1.0, inflow_velocity: 0.0, coupling: OneWay, time_step: 1.0e-3, turbulence: Laminar)),
 )
 "#;
 

@@ -1,9 +1,11 @@
 //! The gas state on a staggered (MAC) grid over [`FluidGrid`]: void fraction and pressure at cell
 //! centres, interstitial velocity components on the cell faces normal to them, and the
-//! particle–gas momentum exchange gathered per cell.
+//! particle–gas momentum exchange gathered per cell, and the turbulence state when the gas has a
+//! turbulence model.
 
 use crate::fluid_grid::FluidGrid;
 use crate::pressure_poisson::SolveReport;
+use crate::turbulence::TurbulenceFields;
 use bevy_ecs::resource::Resource;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -73,11 +75,15 @@ pub struct GasFields {
     pub exchange: MomentumExchange,
     /// The last pressure solve.
     pub last_solve: Option<SolveReport>,
+    /// k, ε and the eddy and wall viscosities of the k–ε model (`None`: laminar gas, the
+    /// momentum equation has the molecular viscosity only).
+    pub turbulence: Option<TurbulenceFields>,
 }
 
 impl GasFields {
     /// Gas at rest with ε = 1 everywhere, and a uniform inflow `inflow_velocity` already set on
-    /// every z-face (a plug flow that satisfies continuity in an empty column).
+    /// every z-face (a plug flow that satisfies continuity in an empty column); laminar until
+    /// [`Self::turbulence`] is set.
     pub fn new(grid: FluidGrid, inflow_velocity: f64) -> Self {
         let [nx, ny, nz] = grid.dims;
         let cells = grid.cell_count();
@@ -91,6 +97,7 @@ impl GasFields {
             pressure: vec![0.0; cells],
             exchange: MomentumExchange::zero(cells),
             last_solve: None,
+            turbulence: None,
         }
     }
 

@@ -1,12 +1,18 @@
 //! The pressure-correction equation of the projection step, `∇·(c ∇δp) = s`, on the cells of a
-//! [`FluidGrid`], solved by the conjugate-gradient method with a Jacobi (diagonal) preconditioner.
+//! [`FluidGrid`], solved by the conjugate-gradient method preconditioned by one V-cycle of
+//! aggregation multigrid ([`crate::multigrid`]).
 //!
 //! `c` lives on the cell faces (zero on walls and inflow faces: Neumann); cells on the top face
 //! see a fixed pressure `δp = 0` on it (Dirichlet, through a ghost value `−δp`). The discrete
-//! operator `A = −∇·(c∇)` is symmetric positive definite. Dot products are summed over fixed
-//! chunks in a fixed order, so the result does not depend on the number of threads.
+//! operator `A = −∇·(c∇)` is symmetric positive definite, and so is the V-cycle, so the
+//! preconditioned conjugate-gradient method applies; its iteration count stays nearly constant as
+//! the grid is refined and under strong coefficient contrasts (a dense bed), where a diagonal
+//! preconditioner's count grows in proportion to the cells across the domain. Dot products are
+//! summed over fixed chunks in a fixed order and the multigrid kernels reduce nothing across
+//! threads, so the result does not depend on the number of threads.
 
 use crate::fluid_grid::FluidGrid;
+use crate::multigrid::{self, Multigrid, PARALLEL_CELLS};
 use rayon::prelude::*;
 
 /// Cells per chunk of the deterministic reductions.
@@ -35,93 +41,92 @@ pub struct SolveReport {
     pub converged: bool,
 }
 
+/// `Σ a_i b_i`, summed per chunk of [`CHUNK`] cells and then over the chunks in order.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let partial: Vec<f64> = a
-        .par_chunks(CHUNK)
-        .zip(b.par_chunks(CHUNK))
-        .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum())
-        .collect();
+    let chunk = |(x, y): (&[f64], &[f64])| -> f64 { x.iter().zip(y).map(|(p, q)| p * q).sum() };
+    let partial: Vec<f64> = if a.len() < PARALLEL_CELLS {
+        a.chunks(CHUNK).zip(b.chunks(CHUNK)).map(chunk).collect()
+    } else {
+        a.par_chunks(CHUNK).zip(b.par_chunks(CHUNK)).map(chunk).collect()
+    };
     partial.iter().sum()
 }
 
-/// `y = A x` with `A = −∇·(c ∇)` (SPD).
-fn apply(grid: &FluidGrid, c: &FaceCoefficients, x: &[f64], y: &mut [f64]) {
-    let [nx, ny, nz] = grid.dims;
-    y.par_chunks_mut(nx).enumerate().for_each(|(row, out)| {
-        let (j, k) = (row % ny, row / ny);
-        for (i, o) in out.iter_mut().enumerate() {
-            let cell = grid.flat(i, j, k);
-            let xc = x[cell];
-            let fx = i + (nx + 1) * (j + ny * k);
-            let fy = i + nx * (j + (ny + 1) * k);
-            let fz = i + nx * (j + ny * k);
-            let (cw, ce) = (c.x[fx], c.x[fx + 1]);
-            let (cs, cn) = (c.y[fy], c.y[fy + nx]);
-            let (cb, ct) = (c.z[fz], c.z[fz + nx * ny]);
-            let mut v = (cw + ce + cs + cn + cb + ct) * xc;
-            if i > 0 {
-                v -= cw * x[cell - 1];
-            }
-            if i + 1 < nx {
-                v -= ce * x[cell + 1];
-            }
-            if j > 0 {
-                v -= cs * x[cell - nx];
-            }
-            if j + 1 < ny {
-                v -= cn * x[cell + nx];
-            }
-            if k > 0 {
-                v -= cb * x[cell - nx * ny];
-            }
-            if k + 1 < nz {
-                v -= ct * x[cell + nx * ny];
-            } else {
-                // Ghost value −x beyond the fixed-pressure top face.
-                v += ct * xc;
-            }
-            *o = v;
+/// `kernel(a_chunk, b_chunk)` over matching chunks of `a` and `b`, in parallel on large grids.
+fn zip_chunks(a: &mut [f64], b: &[f64], kernel: impl Fn(&mut [f64], &[f64]) + Sync) {
+    if a.len() < PARALLEL_CELLS {
+        a.chunks_mut(CHUNK).zip(b.chunks(CHUNK)).for_each(|(a, b)| kernel(a, b));
+    } else {
+        a.par_chunks_mut(CHUNK).zip(b.par_chunks(CHUNK)).for_each(|(a, b)| kernel(a, b));
+    }
+}
+
+/// `x += α p`, `r −= α q` and the new `‖r‖²`, summed per chunk as in [`dot`].
+fn update(x: &mut [f64], r: &mut [f64], p: &[f64], q: &[f64], alpha: f64) -> f64 {
+    let chunk = |x: &mut [f64], r: &mut [f64], p: &[f64], q: &[f64]| -> f64 {
+        let mut sum = 0.0;
+        for ((x, r), (p, q)) in x.iter_mut().zip(r.iter_mut()).zip(p.iter().zip(q)) {
+            *x += alpha * p;
+            *r -= alpha * q;
+            sum += *r * *r;
         }
-    });
+        sum
+    };
+    let partial: Vec<f64> = if x.len() < PARALLEL_CELLS {
+        x.chunks_mut(CHUNK)
+            .zip(r.chunks_mut(CHUNK))
+            .zip(p.chunks(CHUNK).zip(q.chunks(CHUNK)))
+            .map(|((x, r), (p, q))| chunk(x, r, p, q))
+            .collect()
+    } else {
+        x.par_chunks_mut(CHUNK)
+            .zip(r.par_chunks_mut(CHUNK))
+            .zip(p.par_chunks(CHUNK).zip(q.par_chunks(CHUNK)))
+            .map(|((x, r), (p, q))| chunk(x, r, p, q))
+            .collect()
+    };
+    partial.iter().sum()
 }
 
-fn diagonal(grid: &FluidGrid, c: &FaceCoefficients) -> Vec<f64> {
-    let [nx, ny, nz] = grid.dims;
-    (0..grid.cell_count())
-        .into_par_iter()
-        .map(|cell| {
-            let [i, j, k] = grid.coords(cell);
-            let fx = i + (nx + 1) * (j + ny * k);
-            let fy = i + nx * (j + (ny + 1) * k);
-            let fz = i + nx * (j + ny * k);
-            let top = if k + 1 == nz { 2.0 } else { 1.0 };
-            c.x[fx] + c.x[fx + 1] + c.y[fy] + c.y[fy + nx] + c.z[fz] + top * c.z[fz + nx * ny]
-        })
-        .collect()
+/// `y = A x` with `A = −∇·(c ∇)` (SPD) on the cells of `grid`.
+pub fn apply(grid: &FluidGrid, c: &FaceCoefficients, x: &[f64], y: &mut [f64]) {
+    multigrid::apply(grid.dims, c, x, y);
 }
 
-/// Solve `−∇·(c ∇x) = b` for `x` (initial guess in `x`) to `‖r‖ ≤ tolerance ‖b‖`.
+/// Solve `−∇·(c ∇x) = b` for `x` (initial guess in `x`) to `‖r‖ ≤ tolerance ‖b‖`, with `r` the
+/// recursively updated conjugate-gradient residual `b − A x`.
 pub fn solve(grid: &FluidGrid, c: &FaceCoefficients, b: &[f64], x: &mut [f64], tolerance: f64, max_iterations: usize) -> SolveReport {
     let n = grid.cell_count();
-    let inverse_diagonal: Vec<f64> = diagonal(grid, c).iter().map(|d| if *d > 0.0 { 1.0 / d } else { 0.0 }).collect();
-    let mut r = vec![0.0; n];
-    apply(grid, c, x, &mut r);
-    r.par_iter_mut().zip(b).for_each(|(r, b)| *r = b - *r);
     let b_norm = dot(b, b).sqrt();
     if b_norm == 0.0 {
-        x.iter_mut().for_each(|v| *v = 0.0);
+        x.fill(0.0);
         return SolveReport {
             iterations: 0,
             relative_residual: 0.0,
             converged: true,
         };
     }
-    let mut z: Vec<f64> = r.iter().zip(&inverse_diagonal).map(|(r, d)| r * d).collect();
+    let mut r = vec![0.0; n];
+    apply(grid, c, x, &mut r);
+    zip_chunks(&mut r, b, |r, b| r.iter_mut().zip(b).for_each(|(r, b)| *r = b - *r));
+    let mut residual = dot(&r, &r).sqrt() / b_norm;
+    if residual <= tolerance {
+        return SolveReport {
+            iterations: 0,
+            relative_residual: residual,
+            converged: true,
+        };
+    }
+    let mut preconditioner = Multigrid::new(grid.dims, c);
+    let mut z = vec![0.0; n];
+    preconditioner.precondition(&r, &mut z);
     let mut p = z.clone();
     let mut q = vec![0.0; n];
     let mut rz = dot(&r, &z);
-    for iteration in 0..max_iterations {
-        let residual = dot(&r, &r).sqrt() / b_norm;
+    for iteration in 1..=max_iterations {
+        apply(grid, c, &p, &mut q);
+        let alpha = rz / dot(&p, &q);
+        residual = update(x, &mut r, &p, &q, alpha).sqrt() / b_norm;
         if residual <= tolerance {
             return SolveReport {
                 iterations: iteration,
@@ -129,21 +134,16 @@ pub fn solve(grid: &FluidGrid, c: &FaceCoefficients, b: &[f64], x: &mut [f64], t
                 converged: true,
             };
         }
-        apply(grid, c, &p, &mut q);
-        let alpha = rz / dot(&p, &q);
-        x.par_iter_mut().zip(&p).for_each(|(x, p)| *x += alpha * p);
-        r.par_iter_mut().zip(&q).for_each(|(r, q)| *r -= alpha * q);
-        z.par_iter_mut().zip(&r).zip(&inverse_diagonal).for_each(|((z, r), d)| *z = r * d);
+        preconditioner.precondition(&r, &mut z);
         let rz_new = dot(&r, &z);
         let beta = rz_new / rz;
         rz = rz_new;
-        p.par_iter_mut().zip(&z).for_each(|(p, z)| *p = z + beta * *p);
+        zip_chunks(&mut p, &z, |p, z| p.iter_mut().zip(z).for_each(|(p, z)| *p = z + beta * *p));
     }
-    let residual = dot(&r, &r).sqrt() / b_norm;
     SolveReport {
         iterations: max_iterations,
         relative_residual: residual,
-        converged: residual <= tolerance,
+        converged: false,
     }
 }
 
@@ -217,5 +217,153 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Deterministic values in [−1, 1) (a small LCG).
+    fn noise(n: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed;
+        (0..n)
+            .map(|_| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+            })
+            .collect()
+    }
+
+    /// A column of `dims` cells with a dense bed in its lower third: the face coefficients are
+    /// `1/contrast` there and 1 above (times a random factor in [0.5, 1.5) per face), zero on the
+    /// walls and the bottom, open at the top.
+    fn bed(dims: [usize; 3], contrast: f64) -> (FluidGrid, FaceCoefficients) {
+        let [nx, ny, nz] = dims;
+        let grid = FluidGrid {
+            origin: DVec3::ZERO,
+            spacing: DVec3::splat(0.015),
+            dims,
+        };
+        let level = |k: usize| if 3 * k < nz { 1.0 / contrast } else { 1.0 };
+        let (rx, ry, rz) = (
+            noise((nx + 1) * ny * nz, 1),
+            noise(nx * (ny + 1) * nz, 2),
+            noise(nx * ny * (nz + 1), 3),
+        );
+        let mut c = FaceCoefficients {
+            x: vec![0.0; rx.len()],
+            y: vec![0.0; ry.len()],
+            z: vec![0.0; rz.len()],
+        };
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 1..nx {
+                    let f = i + (nx + 1) * (j + ny * k);
+                    c.x[f] = level(k) * (1.0 + 0.5 * rx[f]);
+                }
+            }
+            for j in 1..ny {
+                for i in 0..nx {
+                    let f = i + nx * (j + (ny + 1) * k);
+                    c.y[f] = level(k) * (1.0 + 0.5 * ry[f]);
+                }
+            }
+        }
+        for k in 1..=nz {
+            let faces = nx * ny * k..nx * ny * (k + 1);
+            for (c, r) in c.z[faces.clone()].iter_mut().zip(&rz[faces]) {
+                *c = level(k - 1).min(level(k.min(nz - 1))) * (1.0 + 0.5 * r);
+            }
+        }
+        (grid, c)
+    }
+
+    /// On small grids with odd dimensions (so aggregates of a single layer occur) and a dense-bed
+    /// band of 1e4 coefficient contrast, the solution from a nonzero initial guess matches a dense
+    /// Gaussian elimination of the same system to 1e-11 of its largest value.
+    #[test]
+    fn matches_direct_solve_with_strong_contrast() {
+        for dims in [[5, 5, 17], [6, 3, 11], [1, 4, 33]] {
+            let (grid, c) = bed(dims, 1e4);
+            let n = grid.cell_count();
+            assert!(Multigrid::new(dims, &c).levels() >= 2, "{dims:?} must exercise the coarse levels");
+            let b = noise(n, 4);
+            let mut x = noise(n, 5);
+            let report = solve(&grid, &c, &b, &mut x, 1e-13, 200);
+            assert!(report.converged, "{dims:?}: {report:?}");
+            // Dense matrix column by column, A e_m, then elimination with partial pivoting.
+            let mut a = vec![vec![0.0; n + 1]; n];
+            let (mut unit, mut column) = (vec![0.0; n], vec![0.0; n]);
+            for m in 0..n {
+                unit[m] = 1.0;
+                apply(&grid, &c, &unit, &mut column);
+                unit[m] = 0.0;
+                for (row, v) in a.iter_mut().zip(&column) {
+                    row[m] = *v;
+                }
+            }
+            for (row, b) in a.iter_mut().zip(&b) {
+                row[n] = *b;
+            }
+            for col in 0..n {
+                let pivot = (col..n).max_by(|p, q| a[*p][col].abs().total_cmp(&a[*q][col].abs())).unwrap();
+                a.swap(col, pivot);
+                let (upper, lower) = a.split_at_mut(col + 1);
+                let pivot_row = &upper[col];
+                for row in lower {
+                    let factor = row[col] / pivot_row[col];
+                    row[col..].iter_mut().zip(&pivot_row[col..]).for_each(|(v, p)| *v -= factor * p);
+                }
+            }
+            let mut direct = vec![0.0; n];
+            for row in (0..n).rev() {
+                let s: f64 = (row + 1..n).map(|m| a[row][m] * direct[m]).sum();
+                direct[row] = (a[row][n] - s) / a[row][row];
+            }
+            let scale = direct.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (cell, (x, d)) in x.iter().zip(&direct).enumerate() {
+                assert!((x - d).abs() <= 1e-11 * scale, "{dims:?} cell {cell}: {x} vs {d}");
+            }
+        }
+    }
+
+    /// The multigrid-preconditioned iteration count stays nearly flat when the grid is refined
+    /// (8 × 8 × 22 to 64 × 64 × 176, 1 408 to 720 896 cells), with and without a 1e4 bed contrast:
+    /// at most 14 iterations to 1e-8 on every grid, and the finest needs at most 5 more than the
+    /// coarsest (measured: 7, 8, 8, 8 without contrast, 8, 11, 10, 12 with it; a diagonal
+    /// preconditioner's count doubles with each refinement).
+    #[test]
+    fn iterations_stay_flat_under_refinement() {
+        for contrast in [1.0, 1e4] {
+            let counts: Vec<usize> = [[8, 8, 22], [16, 16, 44], [32, 32, 88], [64, 64, 176]]
+                .into_iter()
+                .map(|dims| {
+                    let (grid, c) = bed(dims, contrast);
+                    let b = noise(grid.cell_count(), 6);
+                    let mut x = vec![0.0; grid.cell_count()];
+                    let report = solve(&grid, &c, &b, &mut x, 1e-8, 100);
+                    assert!(report.converged, "{dims:?}: {report:?}");
+                    report.iterations
+                })
+                .collect();
+            assert!(counts.iter().all(|n| *n <= 14), "contrast {contrast}: {counts:?}");
+            assert!(counts[3] <= counts[0] + 5, "contrast {contrast}: {counts:?}");
+        }
+    }
+
+    /// The solve is bit-identical in rayon pools of 1 and 2 threads, on a grid large enough
+    /// (76 800 cells) for the kernels and reductions to run in parallel.
+    #[test]
+    fn bit_identical_across_thread_counts() {
+        let (grid, c) = bed([40, 40, 48], 1e4);
+        let b = noise(grid.cell_count(), 7);
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let mut x = vec![0.0; grid.cell_count()];
+                let report = solve(&grid, &c, &b, &mut x, 1e-10, 100);
+                (report, x.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
+            })
+        };
+        let (one, two) = (run(1), run(2));
+        assert!(one.0.converged, "{:?}", one.0);
+        assert_eq!(one.0, two.0);
+        assert!(one.1 == two.1, "solutions differ between 1 and 2 threads");
     }
 }

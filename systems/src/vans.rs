@@ -3,7 +3,7 @@
 //!
 //! Momentum (non-conservative form, drag semi-implicit with `β = Σ K_p / V_cell`):
 //!
-//! `ρ ε (u* − uⁿ)/Δt + ρ ε (uⁿ·∇)uⁿ = μ ε ∇²uⁿ − ε ∇pⁿ + ρ ε g − β (u* − ū_p) + f_explicit`
+//! `ρ ε (u* − uⁿ)/Δt + ρ ε (uⁿ·∇)uⁿ = μ ε ∇²uⁿ + ε ∇·(μ_t ∇uⁿ) − ε ∇pⁿ + ρ ε g − β (u* − ū_p) + f_explicit`
 //!
 //! then the pressure correction `δp` makes the new velocity `uⁿ⁺¹ = u* − a ∇δp`,
 //! `a = ε / (ρ ε/Δt + β)`, satisfy continuity `(εⁿ⁺¹ − εⁿ)/Δt + ∇·(ε uⁿ⁺¹) = 0`:
@@ -11,13 +11,21 @@
 //! `∇·(ε a ∇δp) = ∇·(ε u*) + (εⁿ⁺¹ − εⁿ)/Δt`,  `pⁿ⁺¹ = pⁿ + δp`.
 //!
 //! Convection is first-order upwind, diffusion central (the viscous stress is approximated by
-//! `μ ε ∇²u`). Boundaries: the bottom face imposes the superficial inflow `ε w = V_f` with no
-//! tangential velocity; the top face holds `p = 0` with zero-gradient velocity; the side walls are
-//! no-slip.
+//! `ε ∇·((μ + μ_t) ∇u)`, the transposed-gradient part of the stress left out). Boundaries: the
+//! bottom face imposes the superficial inflow `ε w = V_f` with no tangential velocity; the top face
+//! holds `p = 0` with zero-gradient velocity; the side walls are no-slip.
+//!
+//! With a turbulence model ([`GasFields::turbulence`]) the eddy viscosity `μ_t` of the k–ε model
+//! enters at the flux locations of each face's control volume: the cell centres either side of it
+//! along its own axis, and the mean of the four cells around each edge across it. At a wall face
+//! (side wall or distributor) the effective viscosity is the wall function's `μ_w` of the cells
+//! beside it, so the wall shear is `τ_w = μ_w u / (h/2)`. A laminar gas (no turbulence fields)
+//! takes the `μ ε ∇²u` term alone, exactly as before the model existed.
 
 use crate::fluid_grid::FluidGrid;
 use crate::gas_fields::{GasFields, GasSettings};
 use crate::pressure_poisson::{FaceCoefficients, SolveReport, solve};
+use crate::turbulence::TurbulenceFields;
 use rayon::prelude::*;
 
 /// Value of velocity component `a` at face `idx` of `field`, where `idx` may step one face
@@ -85,6 +93,35 @@ fn adjacent_cells(g: &FluidGrid, a: usize, idx: [usize; 3]) -> (usize, Option<us
     (g.flat(lo[0], lo[1], lo[2]), above)
 }
 
+/// Eddy viscosity at the two flux locations, below and above along `b`, of the control volume
+/// of a face of component `a` between cells `lo` and `hi` (`hi == lo` for a top face). Along `a`
+/// they are the centres of `lo` and `hi`; across it, the edges shared with the next faces along
+/// `b`, where `μ_t` is the mean of the four cells around the edge. An edge on a wall (side wall or
+/// distributor) carries the wall viscosity in place of `μ + μ_t`, so it gives `μ_w − μ` here; one
+/// on the outlet carries no stress (zero gradient).
+fn eddy_face_viscosity(fields: &GasFields, t: &TurbulenceFields, mu: f64, a: usize, b: usize, lo: [usize; 3], hi: [usize; 3]) -> [f64; 2] {
+    let g = &fields.grid;
+    let cell = |c: [usize; 3]| g.flat(c[0], c[1], c[2]);
+    let mu_t = &t.eddy_viscosity;
+    if b == a {
+        return [mu_t[cell(lo)], mu_t[cell(hi)]];
+    }
+    let n = g.dims[b] as isize;
+    [-1isize, 1].map(|side| {
+        let m = lo[b] as isize + side;
+        if (0..n).contains(&m) {
+            let (mut lo_across, mut hi_across) = (lo, hi);
+            lo_across[b] = m as usize;
+            hi_across[b] = m as usize;
+            0.25 * (mu_t[cell(lo)] + mu_t[cell(hi)] + mu_t[cell(lo_across)] + mu_t[cell(hi_across)])
+        } else if b == 2 && side > 0 {
+            0.0
+        } else {
+            0.5 * (t.wall_viscosity[cell(lo)][b] + t.wall_viscosity[cell(hi)][b]) - mu
+        }
+    })
+}
+
 /// The predicted velocity `u*` of component `a` at an interior face.
 fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f64 {
     let g = &fields.grid;
@@ -118,11 +155,17 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
     let beta_up = 0.5 * (ex.beta_velocity[cell_lo][a] + ex.beta_velocity[cell_hi][a]);
     let explicit = 0.5 * (ex.explicit_force[cell_lo][a] + ex.explicit_force[cell_hi][a]);
 
+    let turbulence = fields.turbulence.as_ref();
     let mut convection = 0.0;
     let mut laplacian = 0.0;
+    let mut eddy_diffusion = 0.0;
     for b in 0..3 {
         let (minus, plus) = (at(unit(b, -1)), at(unit(b, 1)));
         laplacian += (plus - 2.0 * here + minus) / (h[b] * h[b]);
+        if let Some(t) = turbulence {
+            let [below, above] = eddy_face_viscosity(fields, t, mu, a, b, lo, hi);
+            eddy_diffusion += (above * (plus - here) - below * (here - minus)) / (h[b] * h[b]);
+        }
         // Velocity component b at this face: own value, or the mean of the four b-faces around it.
         let carrier = if b == a {
             here
@@ -148,10 +191,12 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
     } else {
         (fields.pressure[cell_hi] - fields.pressure[cell_lo]) / h[a]
     };
-    let rhs = rho * eps * here / dt - rho * eps * convection + mu * eps * laplacian - eps * pressure_gradient
-        + rho * eps * s.gravity[a]
-        + beta_up
-        + explicit;
+    let viscous = match turbulence {
+        None => mu * eps * laplacian,
+        Some(_) => mu * eps * laplacian + eps * eddy_diffusion,
+    };
+    let rhs =
+        rho * eps * here / dt - rho * eps * convection + viscous - eps * pressure_gradient + rho * eps * s.gravity[a] + beta_up + explicit;
     rhs / (rho * eps / dt + beta)
 }
 

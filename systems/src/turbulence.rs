@@ -1,0 +1,484 @@
+//! The standard k–ε turbulence model (Launder & Spalding 1974; SPEC §4) in volume-averaged form,
+//! on the cells of the gas grid, with the wall functions of [`crate::wall_function`].
+//!
+//! Transport of the turbulent kinetic energy k and its dissipation ε:
+//!
+//! `∂(ε_f ρ k)/∂t + ∇·(ε_f ρ u k) = ∇·(ε_f (μ + μ_t/σ_k) ∇k) + ε_f (P_k − ρ ε)`
+//!
+//! `∂(ε_f ρ ε)/∂t + ∇·(ε_f ρ u ε) = ∇·(ε_f (μ + μ_t/σ_ε) ∇ε) + ε_f (C_1 ε/k P_k − C_2 ρ ε²/k)`
+//!
+//! with the eddy viscosity `μ_t = ρ C_μ k²/ε` and the production `P_k = μ_t 2 S:S`,
+//! `S = (∇u + ∇uᵀ)/2` of the resolved (interstitial) velocity. The isotropic part `2/3 ρ k` of
+//! the turbulent stress is absorbed in the pressure.
+//!
+//! Discretisation (one step per gas step, after the velocity and void fraction have been
+//! advanced): cell-centred finite volumes; the conservative convection is written with the
+//! discrete continuity `Σ_f F_f = −V ρ ∂ε_f/∂t` that the projection enforces, so that it becomes
+//! `Σ_f max(−F_f, 0) (φ_N − φ_P)` (first-order upwind, mass fluxes `F_f = ρ ε_f u_f A_f` out of
+//! the cell). Convection and diffusion (central, face viscosity the mean of the two cells) are
+//! explicit; the sinks are implicit with the old time scale, the sources explicit:
+//!
+//! `k' = (ρ ε_f k/Δt + T_k + ε_f P_k) / (ρ ε_f/Δt + ε_f ρ ε/k)`,
+//!
+//! `ε' = (ρ ε_f ε/Δt + T_ε + ε_f C_1 (ε/k) P_k) / (ρ ε_f/Δt + ε_f C_2 ρ ε/k)`,
+//!
+//! `T` the transport per unit volume. For a uniform field without mean shear this is the
+//! semi-implicit Euler step `k' = k/(1 + Δt ε/k)`, `ε' = ε/(1 + C_2 Δt ε/k)` of the decay
+//! `dk/dt = −ε`, `dε/dt = −C_2 ε²/k` (first order in Δt). k and ε stay positive when the
+//! transport is within its explicit limit (the same convective and diffusive step limits the
+//! momentum predictor has); they are clipped at the floors [`K_FLOOR`] and [`EPSILON_FLOOR`].
+//!
+//! Boundaries: the bottom face brings in k and ε with the inflow values of
+//! [`KEpsilonSettings`] by convection; the top face has zero gradient; the side walls have zero
+//! flux of k and ε, and their near-wall cells are wall-function cells: ε is fixed to
+//! `C_μ^¾ k^{3/2}/(κ y)` and the production is that of the wall shear (the mean over the wall
+//! faces of a corner cell). The distributor is a wall for the tangential velocity (the momentum
+//! equation sees the wall-function shear on it, [`TurbulenceFields::wall_viscosity`]) but an
+//! inflow for k and ε, so the inflow dissipation, and with it the inflow length scale, is what
+//! enters the column.
+
+use crate::fluid_grid::FluidGrid;
+use crate::gas_fields::{GasFields, GasSettings};
+use crate::wall_function::{WallCell, wall_dissipation};
+use bevy_ecs::prelude::*;
+use glam::DVec3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Smallest turbulent kinetic energy k keeps (m²/s²).
+pub const K_FLOOR: f64 = 1e-10;
+
+/// Smallest dissipation ε keeps (m²/s³).
+pub const EPSILON_FLOOR: f64 = 1e-12;
+
+/// The turbulence model of the gas.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Turbulence {
+    /// No turbulence model: the momentum equation has the molecular viscosity only.
+    Laminar,
+    /// Standard k–ε with wall functions (the model of Mema 2019).
+    #[default]
+    KEpsilon,
+}
+
+/// The constants of the standard k–ε model and of its wall functions.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KEpsilonConstants {
+    /// `C_μ` of the eddy viscosity `μ_t = ρ C_μ k²/ε`.
+    pub c_mu: f64,
+    /// `C_1` of the production of ε.
+    pub c_1: f64,
+    /// `C_2` of the destruction of ε.
+    pub c_2: f64,
+    /// Turbulent Prandtl number of k, `σ_k`.
+    pub sigma_k: f64,
+    /// Turbulent Prandtl number of ε, `σ_ε`.
+    pub sigma_epsilon: f64,
+    /// von Kármán constant κ of the log law.
+    pub kappa: f64,
+    /// Constant E of the log law `U⁺ = ln(E y⁺)/κ` (smooth walls).
+    pub log_law_e: f64,
+    /// `y*` below which a near-wall cell is in the viscous sublayer.
+    pub y_star_laminar: f64,
+}
+
+impl Default for KEpsilonConstants {
+    /// SPEC §4: C_μ = 0.09, C_1 = 1.44, C_2 = 1.92, σ_k = 1.0, σ_ε = 1.3; κ = 0.41, E = 9.8,
+    /// switch at y* = 11.225.
+    fn default() -> Self {
+        Self {
+            c_mu: 0.09,
+            c_1: 1.44,
+            c_2: 1.92,
+            sigma_k: 1.0,
+            sigma_epsilon: 1.3,
+            kappa: 0.41,
+            log_law_e: 9.8,
+            y_star_laminar: 11.225,
+        }
+    }
+}
+
+/// The k–ε model of a run: its constants and the turbulence of the inflow.
+#[derive(Resource, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KEpsilonSettings {
+    /// Model constants.
+    pub constants: KEpsilonConstants,
+    /// Turbulence intensity I of the inflow: `k_in = 3/2 (I V_f)²`.
+    pub inflow_intensity: f64,
+    /// Length scale ℓ of the inflow turbulence: `ε_in = C_μ^¾ k_in^{3/2} / ℓ` (m).
+    pub inflow_length_scale: f64,
+}
+
+impl KEpsilonSettings {
+    /// Turbulent kinetic energy of the inflow `3/2 (I V_f)²` at superficial velocity
+    /// `inflow_velocity`, at least [`K_FLOOR`] (m²/s²).
+    pub fn inflow_k(&self, inflow_velocity: f64) -> f64 {
+        (1.5 * (self.inflow_intensity * inflow_velocity).powi(2)).max(K_FLOOR)
+    }
+
+    /// Dissipation of the inflow `C_μ^¾ k_in^{3/2} / ℓ`, at least [`EPSILON_FLOOR`] (m²/s³).
+    pub fn inflow_epsilon(&self, inflow_velocity: f64) -> f64 {
+        let k = self.inflow_k(inflow_velocity);
+        (self.constants.c_mu.powf(0.75) * k.powf(1.5) / self.inflow_length_scale).max(EPSILON_FLOOR)
+    }
+}
+
+/// The turbulence state per gas cell, carried by [`GasFields::turbulence`] (the momentum
+/// predictor reads the viscosities from there; `None` is the laminar gas).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TurbulenceFields {
+    /// Turbulent kinetic energy k per cell (m²/s²).
+    pub k: Vec<f64>,
+    /// Dissipation rate ε per cell (m²/s³).
+    pub epsilon: Vec<f64>,
+    /// Eddy viscosity `μ_t = ρ C_μ k²/ε` per cell (Pa s).
+    pub eddy_viscosity: Vec<f64>,
+    /// Per cell, the wall viscosity `μ_w` of [`WallCell`] at its faces normal to x, y and z: the
+    /// effective viscosity the momentum equation uses at a wall face of the cell (side walls, and
+    /// the distributor for z). Only the components of cells that touch such a wall are used.
+    pub wall_viscosity: Vec<DVec3>,
+}
+
+impl TurbulenceFields {
+    /// The uniform state `k`, `epsilon` on `grid`, with its viscosities.
+    pub fn uniform(grid: &FluidGrid, k: f64, epsilon: f64, settings: &GasSettings, constants: &KEpsilonConstants) -> Self {
+        let cells = grid.cell_count();
+        let mut fields = Self {
+            k: vec![k; cells],
+            epsilon: vec![epsilon; cells],
+            eddy_viscosity: Vec::new(),
+            wall_viscosity: Vec::new(),
+        };
+        fields.update_viscosities(grid, settings, constants);
+        fields
+    }
+
+    /// The inflow turbulence of `model` everywhere: the state of a gas that starts as a plug of
+    /// inflow gas.
+    pub fn inflow(grid: &FluidGrid, settings: &GasSettings, model: &KEpsilonSettings) -> Self {
+        let v = settings.inflow_velocity;
+        Self::uniform(grid, model.inflow_k(v), model.inflow_epsilon(v), settings, &model.constants)
+    }
+
+    /// Recompute `μ_t = ρ C_μ k²/ε` and the wall viscosities from k and ε.
+    pub fn update_viscosities(&mut self, grid: &FluidGrid, settings: &GasSettings, constants: &KEpsilonConstants) {
+        let (rho, mu) = (settings.density, settings.viscosity);
+        let h = grid.spacing;
+        self.eddy_viscosity = self
+            .k
+            .par_iter()
+            .zip(&self.epsilon)
+            .map(|(k, e)| rho * constants.c_mu * k * k / e)
+            .collect();
+        self.wall_viscosity = self
+            .k
+            .par_iter()
+            .map(|&k| {
+                let wall = |axis: usize| WallCell::new(constants, k, 0.5 * h[axis], rho, mu).viscosity;
+                DVec3::new(wall(0), wall(1), wall(2))
+            })
+            .collect();
+    }
+}
+
+/// Faces of cell `[i, j, k]` along `axis` that lie on a side wall (x or y faces of the box).
+#[inline]
+fn side_wall_faces(grid: &FluidGrid, coords: [usize; 3], axis: usize) -> usize {
+    if axis == 2 {
+        return 0;
+    }
+    let n = grid.dims[axis];
+    usize::from(coords[axis] == 0) + usize::from(coords[axis] + 1 == n)
+}
+
+/// Velocity gradient `g[a][b] = ∂u_a/∂x_b` at the centre of `cell`: the diagonal from the two
+/// faces of the cell, the rest by central differences of the cell-centre velocities (one-sided
+/// at the boundaries).
+fn velocity_gradient(gas: &GasFields, centre: &[DVec3], cell: usize) -> [[f64; 3]; 3] {
+    let g = &gas.grid;
+    let h = g.spacing;
+    let [i, j, k] = g.coords(cell);
+    let mut grad = [[0.0; 3]; 3];
+    grad[0][0] = (gas.u[gas.x_face(i + 1, j, k)] - gas.u[gas.x_face(i, j, k)]) / h.x;
+    grad[1][1] = (gas.v[gas.y_face(i, j + 1, k)] - gas.v[gas.y_face(i, j, k)]) / h.y;
+    grad[2][2] = (gas.w[gas.z_face(i, j, k + 1)] - gas.w[gas.z_face(i, j, k)]) / h.z;
+    let idx = [i, j, k];
+    for b in 0..3 {
+        let mut lo = idx;
+        let mut hi = idx;
+        if idx[b] > 0 {
+            lo[b] -= 1;
+        }
+        if idx[b] + 1 < g.dims[b] {
+            hi[b] += 1;
+        }
+        let span = (hi[b] - lo[b]) as f64 * h[b];
+        if span == 0.0 {
+            continue;
+        }
+        let d = (centre[g.flat(hi[0], hi[1], hi[2])] - centre[g.flat(lo[0], lo[1], lo[2])]) / span;
+        for a in (0..3).filter(|&a| a != b) {
+            grad[a][b] = d[a];
+        }
+    }
+    grad
+}
+
+/// `2 S:S` of a velocity gradient, `S = (g + gᵀ)/2`.
+fn strain_rate_squared(grad: &[[f64; 3]; 3]) -> f64 {
+    let mut sum = 0.0;
+    for (a, row) in grad.iter().enumerate() {
+        for (b, g) in row.iter().enumerate() {
+            let s = 0.5 * (g + grad[b][a]);
+            sum += s * s;
+        }
+    }
+    2.0 * sum
+}
+
+/// New k and ε of one cell.
+fn advance_cell(
+    gas: &GasFields,
+    old: &TurbulenceFields,
+    settings: &GasSettings,
+    model: &KEpsilonSettings,
+    centre: &[DVec3],
+    cell: usize,
+) -> (f64, f64) {
+    let g = &gas.grid;
+    let h = g.spacing;
+    let c = &model.constants;
+    let (rho, mu, dt) = (settings.density, settings.viscosity, settings.time_step);
+    let coords = g.coords(cell);
+    let voidage = gas.void_fraction[cell];
+    let (k_p, e_p, mut_p) = (old.k[cell], old.epsilon[cell], old.eddy_viscosity[cell]);
+    let (k_in, e_in) = (
+        model.inflow_k(settings.inflow_velocity),
+        model.inflow_epsilon(settings.inflow_velocity),
+    );
+
+    // Transport, Σ_f (max(−F_f, 0) + D_f)(φ_N − φ_P) over the six faces.
+    let (mut transport_k, mut transport_e) = (0.0, 0.0);
+    for a in 0..3 {
+        let area = h.element_product() / h[a];
+        for upper in [false, true] {
+            let mut face = coords;
+            if upper {
+                face[a] += 1;
+            }
+            let velocity = match a {
+                0 => gas.u[gas.x_face(face[0], face[1], face[2])],
+                1 => gas.v[gas.y_face(face[0], face[1], face[2])],
+                _ => gas.w[gas.z_face(face[0], face[1], face[2])],
+            };
+            let eps_face = gas.face_void_fraction(a, face[0], face[1], face[2]);
+            let outward = if upper { velocity } else { -velocity };
+            let inflow = (-rho * eps_face * outward * area).max(0.0);
+            let neighbour = if upper {
+                (coords[a] + 1 < g.dims[a]).then(|| {
+                    let mut n = coords;
+                    n[a] += 1;
+                    g.flat(n[0], n[1], n[2])
+                })
+            } else {
+                (coords[a] > 0).then(|| {
+                    let mut n = coords;
+                    n[a] -= 1;
+                    g.flat(n[0], n[1], n[2])
+                })
+            };
+            match neighbour {
+                Some(n) => {
+                    let mu_t = 0.5 * (mut_p + old.eddy_viscosity[n]);
+                    let diffusion = |sigma: f64| eps_face * (mu + mu_t / sigma) * area / h[a];
+                    transport_k += (inflow + diffusion(c.sigma_k)) * (old.k[n] - k_p);
+                    transport_e += (inflow + diffusion(c.sigma_epsilon)) * (old.epsilon[n] - e_p);
+                }
+                // The distributor: inflow values carried in.
+                None if a == 2 && !upper => {
+                    transport_k += inflow * (k_in - k_p);
+                    transport_e += inflow * (e_in - e_p);
+                }
+                // Side walls (no flux) and the outlet (zero gradient).
+                None => {}
+            }
+        }
+    }
+    let volume = g.cell_volume();
+    transport_k /= volume;
+    transport_e /= volume;
+
+    // Production: from the wall shear in a side-wall cell, from the resolved strain elsewhere.
+    let faces = [side_wall_faces(g, coords, 0), side_wall_faces(g, coords, 1)];
+    let walls = faces[0] + faces[1];
+    let velocity = centre[cell];
+    let production = if walls > 0 {
+        let mut sum = 0.0;
+        for (b, &n) in faces.iter().enumerate().filter(|(_, n)| **n > 0) {
+            let mut tangential = velocity;
+            tangential[b] = 0.0;
+            sum += n as f64 * WallCell::new(c, k_p, 0.5 * h[b], rho, mu).production(c, tangential.length());
+        }
+        sum / walls as f64
+    } else {
+        mut_p * strain_rate_squared(&velocity_gradient(gas, centre, cell))
+    };
+
+    let unsteady = rho * voidage / dt;
+    let rate = e_p / k_p;
+    let k_new = ((unsteady * k_p + transport_k + voidage * production) / (unsteady + voidage * rho * rate)).max(K_FLOOR);
+    let e_new = if walls > 0 {
+        let sum: f64 = (0..2).map(|b| faces[b] as f64 * wall_dissipation(c, k_new, 0.5 * h[b])).sum();
+        sum / walls as f64
+    } else {
+        (unsteady * e_p + transport_e + voidage * c.c_1 * rate * production) / (unsteady + voidage * c.c_2 * rho * rate)
+    };
+    (k_new, e_new.max(EPSILON_FLOOR))
+}
+
+/// Advance k and ε of `gas.turbulence` by one gas step of `settings.time_step`, with the
+/// velocity and void fraction of `gas` already at the new time, and update the viscosities the
+/// next momentum predictor uses. Does nothing to a laminar gas.
+pub fn advance_turbulence(gas: &mut GasFields, settings: &GasSettings, model: &KEpsilonSettings) {
+    let Some(old) = gas.turbulence.take() else {
+        return;
+    };
+    let cells = gas.grid.cell_count();
+    let fields = &*gas;
+    let centre: Vec<DVec3> = (0..cells).into_par_iter().map(|c| fields.cell_velocity(c)).collect();
+    let (k, epsilon): (Vec<f64>, Vec<f64>) = (0..cells)
+        .into_par_iter()
+        .map(|cell| advance_cell(fields, &old, settings, model, &centre, cell))
+        .unzip();
+    let mut new = TurbulenceFields {
+        k,
+        epsilon,
+        eddy_viscosity: Vec::new(),
+        wall_viscosity: Vec::new(),
+    };
+    new.update_viscosities(&gas.grid, settings, &model.constants);
+    gas.turbulence = Some(new);
+}
+
+/// Advance the k–ε model by one gas step (after `solve_gas`).
+pub fn solve_turbulence(mut gas: ResMut<GasFields>, settings: Res<GasSettings>, model: Res<KEpsilonSettings>) {
+    advance_turbulence(&mut gas, &settings, &model);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings(time_step: f64) -> GasSettings {
+        GasSettings {
+            density: 1.2,
+            viscosity: 1.8e-5,
+            inflow_velocity: 0.0,
+            time_step,
+            pressure_tolerance: 1e-9,
+            pressure_max_iterations: 1000,
+            gravity: DVec3::ZERO,
+        }
+    }
+
+    fn model() -> KEpsilonSettings {
+        KEpsilonSettings {
+            constants: KEpsilonConstants::default(),
+            inflow_intensity: 0.05,
+            inflow_length_scale: 0.01,
+        }
+    }
+
+    fn grid(n: usize) -> FluidGrid {
+        FluidGrid {
+            origin: DVec3::ZERO,
+            spacing: DVec3::splat(0.1),
+            dims: [n, n, n],
+        }
+    }
+
+    /// In a uniform field at rest, a cell away from the walls takes exactly the semi-implicit
+    /// Euler step of the decay, `k' = k/(1 + x)`, `ε' = ε/(1 + C_2 x)` with `x = Δt ε/k`: the
+    /// transport of a uniform field is zero and there is no shear. Only rounding may differ
+    /// (the code divides `ρ ε_f k/Δt` by `ρ ε_f/Δt + ε_f ρ ε/k`).
+    #[test]
+    fn uniform_decay_is_the_semi_implicit_euler_step() {
+        let g = grid(5);
+        let s = settings(0.05);
+        let m = model();
+        let mut gas = GasFields::new(g, 0.0);
+        let (k, e) = (0.02, 0.01);
+        gas.turbulence = Some(TurbulenceFields::uniform(&g, k, e, &s, &m.constants));
+        advance_turbulence(&mut gas, &s, &m);
+        let t = gas.turbulence.as_ref().unwrap();
+        let centre = g.flat(2, 2, 2);
+        let x = s.time_step * e / k;
+        assert!((t.k[centre] / (k / (1.0 + x)) - 1.0).abs() < 1e-14, "{}", t.k[centre]);
+        assert!((t.epsilon[centre] / (e / (1.0 + m.constants.c_2 * x)) - 1.0).abs() < 1e-14);
+        let mu_t = 1.2 * 0.09 * t.k[centre] * t.k[centre] / t.epsilon[centre];
+        assert!((t.eddy_viscosity[centre] / mu_t - 1.0).abs() < 1e-14);
+    }
+
+    /// Side-wall cells have ε fixed to the wall-function value of their new k; a corner cell
+    /// the mean over its two walls (equal here: cubic cells), a distributor cell away from the
+    /// side walls solves its own ε.
+    #[test]
+    fn side_wall_cells_take_the_wall_dissipation() {
+        let g = grid(5);
+        let s = settings(0.05);
+        let m = model();
+        let mut gas = GasFields::new(g, 0.0);
+        gas.turbulence = Some(TurbulenceFields::uniform(&g, 0.02, 0.01, &s, &m.constants));
+        advance_turbulence(&mut gas, &s, &m);
+        let t = gas.turbulence.as_ref().unwrap();
+        for cell in [g.flat(0, 2, 2), g.flat(4, 4, 2), g.flat(2, 0, 0)] {
+            let expected = wall_dissipation(&m.constants, t.k[cell], 0.05);
+            assert!((t.epsilon[cell] / expected - 1.0).abs() < 1e-14, "cell {cell}");
+        }
+        let bottom = g.flat(2, 2, 0);
+        let x = s.time_step * 0.01 / 0.02;
+        assert!((t.epsilon[bottom] / (0.01 / (1.0 + m.constants.c_2 * x)) - 1.0).abs() < 1e-14);
+    }
+
+    /// A step far beyond the explicit transport limit (convection carrying a cell's worth of gas
+    /// many times over in one step into cells of much larger k) and a violent sink keep k and ε
+    /// at or above their floors and finite.
+    #[test]
+    fn k_and_epsilon_stay_positive() {
+        let g = grid(4);
+        let s = settings(1.0);
+        let m = model();
+        let mut gas = GasFields::new(g, 0.0);
+        gas.u
+            .iter_mut()
+            .enumerate()
+            .for_each(|(f, u)| *u = if f % 5 == 0 { 0.0 } else { 50.0 });
+        let mut t = TurbulenceFields::uniform(&g, 1.0, 1e3, &s, &m.constants);
+        for (c, k) in t.k.iter_mut().enumerate() {
+            if c % 2 == 0 {
+                *k = 1e-9;
+            }
+        }
+        t.update_viscosities(&g, &s, &m.constants);
+        gas.turbulence = Some(t);
+        for _ in 0..3 {
+            advance_turbulence(&mut gas, &s, &m);
+        }
+        let t = gas.turbulence.as_ref().unwrap();
+        assert!(t.k.iter().all(|k| k.is_finite() && *k >= K_FLOOR));
+        assert!(t.epsilon.iter().all(|e| e.is_finite() && *e >= EPSILON_FLOOR));
+        assert!(t.eddy_viscosity.iter().all(|v| v.is_finite() && *v >= 0.0));
+    }
+
+    /// Inflow turbulence: `k = 3/2 (I V)²`, `ε = C_μ^¾ k^{3/2}/ℓ`; no inflow gives the floors.
+    #[test]
+    fn inflow_values() {
+        let m = model();
+        let k = m.inflow_k(2.0);
+        assert!((k - 1.5 * 0.1 * 0.1).abs() < 1e-15);
+        assert!((m.inflow_epsilon(2.0) - 0.09f64.powf(0.75) * k.powf(1.5) / 0.01).abs() < 1e-15);
+        assert_eq!(m.inflow_k(0.0), K_FLOOR);
+        assert_eq!(m.inflow_epsilon(0.0), EPSILON_FLOOR);
+    }
+}
