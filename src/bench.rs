@@ -41,6 +41,17 @@ impl BenchReport {
         self.throughputs[self.throughputs.len() / 2]
     }
 
+    /// Share of the wall time spent on the gas side: the phases that run on coupling steps only
+    /// (void-fraction mapping, fluid solve, hydrodynamic forces).
+    pub fn gas_share(&self) -> f64 {
+        Phase::ORDER
+            .iter()
+            .zip(self.phase_share)
+            .filter(|(phase, _)| matches!(phase, Phase::VoidFraction | Phase::FluidSolve | Phase::Hydrodynamics))
+            .map(|(_, share)| share)
+            .sum()
+    }
+
     /// The report as text.
     pub fn render(&self) -> String {
         let mut s = String::new();
@@ -64,6 +75,16 @@ impl BenchReport {
             if share > 0.0005 {
                 let _ = writeln!(s, "  {:<22} {:5.1} %", format!("{phase:?}"), 100.0 * share);
             }
+        }
+        let gas = self.gas_share();
+        if gas > 0.0 {
+            let _ = writeln!(
+                s,
+                "gas share            {:.1} % of the step (void fraction + fluid solve + hydrodynamics): a coupling \
+                 step costs {:.2} times the DEM work of the steps between couplings",
+                100.0 * gas,
+                gas / (1.0 - gas)
+            );
         }
         let _ = writeln!(
             s,
