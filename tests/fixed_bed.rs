@@ -124,8 +124,16 @@ fn packed_bed_pressure_drop() {
             let solved = -(l.pressure[k + 1] - l.pressure[k]) / h - RHO * G;
             let drag_law = 0.5 * (l.drag_over_voidage[k] + l.drag_over_voidage[k + 1]) / layer_volume;
             let error = solved / drag_law - 1.0;
-            eprintln!("U = {velocity} m/s, face {}: −dp/dz − ρg = {solved:.3} Pa/m, drag law {drag_law:.3} ({:+.2} %)", k + 1, 100.0 * error);
-            assert!(error.abs() < 0.02, "U = {velocity}, face {}: solved {solved} vs drag law {drag_law}", k + 1);
+            eprintln!(
+                "U = {velocity} m/s, face {}: −dp/dz − ρg = {solved:.3} Pa/m, drag law {drag_law:.3} ({:+.2} %)",
+                k + 1,
+                100.0 * error
+            );
+            assert!(
+                error.abs() < 0.02,
+                "U = {velocity}, face {}: solved {solved} vs drag law {drag_law}",
+                k + 1
+            );
         }
 
         // 2. The momentum budget of the column.
@@ -141,7 +149,10 @@ fn packed_bed_pressure_drop() {
             "U = {velocity} m/s: A p_in = {:.5} N, budget {budget:.5} N, residual {residual:.2e} N (bound {bound:.2e} N)",
             AREA * inlet
         );
-        assert!(residual.abs() <= bound, "U = {velocity}: momentum budget off by {residual} N (bound {bound} N)");
+        assert!(
+            residual.abs() <= bound,
+            "U = {velocity}: momentum budget off by {residual} N (bound {bound} N)"
+        );
 
         // 3. Ergun.
         let solved = inlet - RHO * G * HEIGHT;

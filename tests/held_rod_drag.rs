@@ -84,9 +84,21 @@ fn held_rod_feels_the_closure_drag() {
                 let expected = 1.0 - sim.plan.shape.volume() / gas.grid.cell_volume();
                 assert!((voidage - expected).abs() < 1e-12, "{coupling}: ε {voidage} vs {expected}");
             }
-            let closure = drag(&sim.plan.shape, &GasProperties::default(), &DragOptions::default(), held_axis, stream, voidage);
+            let closure = drag(
+                &sim.plan.shape,
+                &GasProperties::default(),
+                &DragOptions::default(),
+                held_axis,
+                stream,
+                voidage,
+            );
             let error = (hydro.drag - closure.force).length() / closure.force.length();
-            assert!(error < 1e-10, "{coupling} {axis}: held {} vs closure {} ({error:e})", hydro.drag, closure.force);
+            assert!(
+                error < 1e-10,
+                "{coupling} {axis}: held {} vs closure {} ({error:e})",
+                hydro.drag,
+                closure.force
+            );
             // Lift and torque are not switched on: nothing but drag and pressure.
             assert_eq!(hydro.lift, DVec3::ZERO);
             assert_eq!(hydro.torque, DVec3::ZERO);
