@@ -8,15 +8,11 @@
 //!    distributor and from the layer holding the bed surface) the solved pressure gradient must
 //!    match the particles' own drag, `Σ_p F_D,z/ε_p` over the two layers, within 2 %: what
 //!    remains is the variation of ε within a layer, the cross flow and the side-wall friction.
-//! 2. **The momentum budget of the column.** Nothing accelerates, so the forces on the gas
-//!    balance: `A p_in = ρ_f g (A H − V_s) + Σ_p (F_D + F_p)_z + A ρ_f V² (1 − 1/ε_in)` — the
-//!    pressure at the distributor carries the gas weight, the reaction of every hydrodynamic
-//!    force on the particles (drag and `−V∇p`) and the momentum the gas loses between the
-//!    distributor (interstitial inflow `V/ε_in`) and the outlet (`V`). `p_in` is extrapolated
-//!    half a cell down from the two lowest layers; the bound on the residual is that
-//!    extrapolation's error, half a cell times the change of the gradient between the first two
-//!    faces, plus an upper estimate of the viscous shear on the side walls, `μ (V/ε_in)/(h/2)` over
-//!    their whole height.
+//! 2. **The momentum budget of the column** (tests/common): the distributor pressure carries the
+//!    gas weight, the reaction of every hydrodynamic force on the particles, the momentum the gas
+//!    loses between distributor and outlet, the side-wall shear and the (vanishing) change of the
+//!    gas momentum. Without the wall shear, the residual must lie within the bound of the
+//!    distributor pressure's half-cell extrapolation plus the wall shear itself.
 //! 3. **Ergun** with `d = d_v Φ` and the bed's mean void fraction,
 //!    `ΔP/H = 150 μ (1 − ε)² U / (ε³ d²) + 1.75 ρ (1 − ε) U² / (ε³ d)`, within 15 % (the scatter
 //!    usually quoted for it) at 1.0–1.5 m/s, where the bed approaches fluidisation and the
@@ -25,6 +21,9 @@
 //!    −20 % at 0.5 m/s, a property of the correlation that the local check (1) shows the solver
 //!    reproduces; those speeds are printed, not asserted against Ergun.
 
+mod common;
+
+use common::{distributor_pressure, gas_momentum, inflow_voidage, wall_shear};
 use spheroflow::parse::parse_scenario;
 use spheroflow::simulation::{ParticleInit, Simulation};
 use spheroflow::validate::validate;
@@ -51,6 +50,7 @@ const HEIGHT: f64 = 0.30;
 const RHO: f64 = 1.2;
 const MU: f64 = 1.8e-5;
 const G: f64 = 9.81;
+const DT: f64 = 1e-5;
 
 fn gas_scenario(velocity: f64) -> String {
     BED.replace(
@@ -109,7 +109,11 @@ fn packed_bed_pressure_drop() {
         let text = gas_scenario(velocity);
         let plan = validate(parse_scenario(&text, path).unwrap(), path).unwrap();
         let mut sim = Simulation::with_particles(plan, &ParticleInit::from_checkpoint(&checkpoint), 2).unwrap();
-        for _ in 0..10_000 {
+        for _ in 0..9_000 {
+            sim.step();
+        }
+        let momentum_before = gas_momentum(sim.world.resource::<GasFields>(), RHO);
+        for _ in 0..1_000 {
             sim.step();
         }
         let h = sim.world.resource::<GasFields>().grid.spacing.z;
@@ -137,16 +141,19 @@ fn packed_bed_pressure_drop() {
         }
 
         // 2. The momentum budget of the column.
-        let (g01, g12) = ((l.pressure[0] - l.pressure[1]) / h, (l.pressure[1] - l.pressure[2]) / h);
-        let inlet = l.pressure[0] + 0.5 * h * g01;
-        let inlet_voidage = l.void_fraction[0];
+        let gas = sim.world.resource::<GasFields>();
+        let (inlet, extrapolation) = distributor_pressure(gas);
+        let momentum_rate = (gas_momentum(gas, RHO) - momentum_before) / (1_000.0 * DT);
         let hydro: f64 = l.hydro.iter().sum();
-        let budget = RHO * G * (AREA * HEIGHT - solid) + hydro + AREA * RHO * velocity * velocity * (1.0 - 1.0 / inlet_voidage);
-        let wall_shear = MU * (velocity / inlet_voidage) / (0.5 * h) * 4.0 * 0.06 * HEIGHT;
-        let bound = AREA * 0.5 * h * (g12 - g01).abs() + wall_shear;
+        let budget = RHO * G * (AREA * HEIGHT - solid)
+            + hydro
+            + AREA * RHO * velocity * velocity * (1.0 - 1.0 / inflow_voidage(gas))
+            + momentum_rate;
+        let shear = wall_shear(gas, MU);
+        let bound = AREA * extrapolation + shear;
         let residual = AREA * inlet - budget;
         eprintln!(
-            "U = {velocity} m/s: A p_in = {:.5} N, budget {budget:.5} N, residual {residual:.2e} N (bound {bound:.2e} N)",
+            "U = {velocity} m/s: A p_in = {:.5} N, budget {budget:.5} N, residual {residual:.2e} N (bound {bound:.2e} N, wall shear {shear:.2e} N)",
             AREA * inlet
         );
         assert!(

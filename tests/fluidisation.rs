@@ -8,12 +8,12 @@
 //!    particle–particle contacts cancel in pairs, so what is left is gravity, the hydrodynamic
 //!    forces (drag and `−V∇p`) and the wall and distributor contacts. Summed over the window the
 //!    budget must close to round-off: 1e-9 of the momentum the weight imparts over the window.
-//! 2. **The gas's momentum budget, on average**: the distributor pressure carries the gas weight,
-//!    the reaction of all hydrodynamic forces on the particles and the momentum the gas loses
-//!    between the distributor (interstitial `V/ε_in`) and the outlet (`V`). The gas's own
-//!    momentum is small and bounded, so the time-mean residual must lie below the half-cell
-//!    extrapolation error of the distributor pressure, which tests/fixed_bed.rs bounds at under
-//!    1 % of the pressure drop.
+//! 2. **The gas's momentum budget, on average** (tests/common): the distributor pressure carries
+//!    the gas weight, the reaction of all hydrodynamic forces on the particles, the momentum the
+//!    gas loses between distributor and outlet, the side-wall shear and the change of the gas's
+//!    own momentum over the window. The time-mean residual without the wall shear must lie within
+//!    the time-mean of the bound of the distributor pressure's half-cell extrapolation plus the
+//!    wall shear itself.
 //!
 //! Printed, not asserted: the time-mean pressure drop against the weight per area minus
 //! buoyancy. Measured in beds of 2 000–8 000 rods (0.06–0.15 m wide) it is 4–9 % below the
@@ -22,6 +22,9 @@
 //! slugs in narrow columns); (1) and (2) show that the deficit is carried by contacts and not
 //! lost by the coupling.
 
+mod common;
+
+use common::{distributor_pressure, gas_momentum, inflow_voidage, wall_shear};
 use glam::DVec3;
 use spheroflow::parse::parse_scenario;
 use spheroflow::simulation::Simulation;
@@ -38,6 +41,7 @@ const WINDOW_START: f64 = 0.4;
 const END: f64 = 1.0;
 const RHO: f64 = 1.2;
 const G: f64 = 9.81;
+const MU: f64 = 1.8e-5;
 
 fn scenario() -> String {
     format!(
@@ -80,7 +84,8 @@ fn fluidised_bed_momentum_budgets() {
 
     let steps = (END / DT).round() as u64;
     let first = (WINDOW_START / DT).round() as u64;
-    let (mut pressure_sum, mut gas_residual_sum, mut support_sum, mut samples) = (0.0, 0.0, 0.0, 0usize);
+    let (mut pressure_sum, mut gas_residual_sum, mut bound_sum, mut support_sum, mut samples) = (0.0, 0.0, 0.0, 0.0, 0usize);
+    let mut gas_momentum_span: Option<(f64, f64)> = None;
     let (mut impulse, mut start_momentum, mut previous_force) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
     for step in 1..=steps {
         sim.step();
@@ -97,16 +102,16 @@ fn fluidised_bed_momentum_budgets() {
         previous_force = force;
         if step % 10 == 0 {
             let gas = sim.world.resource::<GasFields>();
-            let per_layer = gas.grid.dims[0] * gas.grid.dims[1];
-            let layer = |k: usize| gas.pressure[k * per_layer..(k + 1) * per_layer].iter().sum::<f64>() / per_layer as f64;
-            let inlet = layer(0) + 0.5 * (layer(0) - layer(1));
-            let inlet_voidage = gas.void_fraction[..per_layer].iter().sum::<f64>() / per_layer as f64;
+            let (inlet, extrapolation) = distributor_pressure(gas);
             pressure_sum += inlet - RHO * G * HEIGHT;
             let solid = COUNT as f64 * volume;
-            let budget = RHO * G * (area * HEIGHT - solid) + hydro.z + area * RHO * VELOCITY * VELOCITY * (1.0 - 1.0 / inlet_voidage);
+            let budget = RHO * G * (area * HEIGHT - solid) + hydro.z + area * RHO * VELOCITY * VELOCITY * (1.0 - 1.0 / inflow_voidage(gas));
             gas_residual_sum += area * inlet - budget;
+            bound_sum += area * extrapolation + wall_shear(gas, MU);
             support_sum += contact.z / area;
             samples += 1;
+            let p = gas_momentum(gas, RHO);
+            gas_momentum_span.get_or_insert((p, p)).1 = p;
         }
         if step == steps {
             let change = momentum - start_momentum;
@@ -117,15 +122,19 @@ fn fluidised_bed_momentum_budgets() {
         }
     }
     let mean = pressure_sum / samples as f64;
-    let gas_residual = gas_residual_sum / samples as f64 / (weight * area);
+    let (first_momentum, last_momentum) = gas_momentum_span.unwrap();
+    let gas_momentum_rate = (last_momentum - first_momentum) / (END - WINDOW_START);
+    let gas_residual = gas_residual_sum / samples as f64 - gas_momentum_rate;
+    let bound = bound_sum / samples as f64;
     eprintln!(
-        "mean ΔP = {mean:.2} Pa over {WINDOW_START}–{END} s, weight − buoyancy {weight:.2} Pa ({:+.2} %), carried by contacts {:.2} Pa; gas budget residual {:+.3} % of the weight",
+        "mean ΔP = {mean:.2} Pa over {WINDOW_START}–{END} s, weight − buoyancy {weight:.2} Pa ({:+.2} %), carried by contacts {:.2} Pa; \
+         gas budget residual {gas_residual:.2e} N (bound {bound:.2e} N; weight {:.3} N)",
         100.0 * (mean / weight - 1.0),
         support_sum / samples as f64,
-        100.0 * gas_residual
+        weight * area
     );
     assert!(
-        gas_residual.abs() < 0.01,
-        "gas momentum budget residual {gas_residual} of the weight"
+        gas_residual.abs() <= bound,
+        "gas momentum budget residual {gas_residual} N, bound {bound} N"
     );
 }
