@@ -25,7 +25,8 @@ Scenario(
 "#;
 
 /// The same bed with a gas blowing through it (two-way coupling, satellite-point void fraction,
-/// pressure solve): the gas fields and the particles must be bit-identical too.
+/// multigrid pressure solve, k–ε turbulence): the gas and turbulence fields and the particles
+/// must be bit-identical too.
 fn with_gas() -> String {
     SCENARIO.replace("size: (0.04, 0.04, 0.12)", "size: (0.045, 0.045, 0.12)").replace(
         "end_time: 0.03,",
@@ -44,6 +45,10 @@ fn final_hash(text: &str, threads: usize) -> (u64, u64) {
     let builds = sim.world.resource::<spheroflow_systems::neighbours::NeighbourList>().builds;
     let mut hash = sim.state_hash();
     if let Some(gas) = sim.world.get_resource::<GasFields>() {
+        let turbulence = gas
+            .turbulence
+            .as_ref()
+            .map_or(Vec::new(), |t| [t.k.as_slice(), &t.epsilon, &t.eddy_viscosity].concat());
         for v in gas
             .u
             .iter()
@@ -51,6 +56,7 @@ fn final_hash(text: &str, threads: usize) -> (u64, u64) {
             .chain(&gas.w)
             .chain(&gas.pressure)
             .chain(&gas.void_fraction)
+            .chain(&turbulence)
         {
             hash = (hash ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);
         }

@@ -10,7 +10,8 @@
 //!    reproduces the laminar step bit for bit (the laminar gas keeps its results).
 //! 4. The schedule holds the k–ε system when the model is on and not when it is off, and the gas
 //!    VTK file carries k, ε and μ_t when it is on.
-//! 5. A coupled k–ε run gives bit-identical gas and turbulence fields on 1 and 2 threads.
+//!
+//! Thread-count determinism of a coupled k–ε run (the default model) is in tests/determinism.rs.
 
 use glam::DVec3;
 use spheroflow::parse::parse_scenario;
@@ -250,11 +251,11 @@ Scenario(
 )
 "#;
 
-fn bed(turbulence: &str, threads: usize) -> Simulation {
+fn bed(turbulence: &str) -> Simulation {
     let text = BED.replace("TURBULENCE", turbulence);
     let path = Path::new("gas_turbulence.ron");
     let plan = validate(parse_scenario(&text, path).unwrap(), path).unwrap();
-    Simulation::new(plan, threads).unwrap()
+    Simulation::new(plan, 1).unwrap()
 }
 
 /// The k–ε system runs in the fluid phase right after the gas solve when the model is on (the
@@ -262,7 +263,7 @@ fn bed(turbulence: &str, threads: usize) -> Simulation {
 /// cell arrays exactly when the model is on.
 #[test]
 fn schedule_and_output_follow_the_turbulence_key() {
-    let on = bed("", 1);
+    let on = bed("");
     let order = on.system_order();
     let position = |name: &str| order.iter().position(|s| s.ends_with(name));
     let (gas, turbulence, drag) = (position("solve_gas"), position("solve_turbulence"), position("compute_drag"));
@@ -273,7 +274,7 @@ fn schedule_and_output_follow_the_turbulence_key() {
         assert!(vti.contains(&format!("Name={name}")), "no {name} array");
     }
 
-    let off = bed(", turbulence: Laminar", 1);
+    let off = bed(", turbulence: Laminar");
     assert!(
         off.system_order().iter().all(|s| !s.ends_with("solve_turbulence")),
         "{:?}",
@@ -281,43 +282,4 @@ fn schedule_and_output_follow_the_turbulence_key() {
     );
     assert!(off.world.resource::<GasFields>().turbulence.is_none());
     assert!(!gas_vti(off.world.resource::<GasFields>()).contains("Name=\"epsilon\""));
-}
-
-fn gas_hash(sim: &Simulation) -> u64 {
-    let gas = sim.world.resource::<GasFields>();
-    let t = gas.turbulence.as_ref().expect("k–ε is on");
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    for v in gas
-        .u
-        .iter()
-        .chain(&gas.v)
-        .chain(&gas.w)
-        .chain(&gas.pressure)
-        .chain(&t.k)
-        .chain(&t.epsilon)
-        .chain(&t.eddy_viscosity)
-    {
-        hash = (hash ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);
-    }
-    hash
-}
-
-/// A coupled k–ε run (400 rods, two-way coupling, 0.02 s = 20 gas steps) gives bit-identical gas
-/// and turbulence fields on 1 and 2 threads: every cell is updated from the old fields alone and
-/// nothing is summed across threads.
-#[test]
-fn k_epsilon_run_is_bit_identical_on_one_and_two_threads() {
-    let run = |threads: usize| {
-        let mut sim = bed("", threads);
-        let steps = sim.plan.steps;
-        for _ in 0..steps {
-            sim.step();
-        }
-        let t = sim.world.resource::<GasFields>().turbulence.clone().unwrap();
-        assert!(t.k.iter().chain(&t.epsilon).all(|v| v.is_finite() && *v > 0.0));
-        (gas_hash(&sim), sim.state_hash())
-    };
-    let one = run(1);
-    let two = run(2);
-    assert_eq!(one, two, "1 thread: {one:016x?}, 2 threads: {two:016x?}");
 }

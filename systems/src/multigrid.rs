@@ -531,17 +531,7 @@ fn cycle(stencils: &[Stencil], coarsest: &DenseCholesky, b: &[f64], x: &mut [f64
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Deterministic values in [−1, 1) (a small LCG).
-    fn noise(n: usize, seed: u64) -> Vec<f64> {
-        let mut state = seed;
-        (0..n)
-            .map(|_| {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-            })
-            .collect()
-    }
+    use crate::pressure_poisson::tests::noise;
 
     /// Coefficients on `dims` with walls, a closed bottom, an open top and a random factor per face.
     fn coefficients(dims: [usize; 3]) -> FaceCoefficients {

@@ -148,7 +148,7 @@ pub fn solve(grid: &FluidGrid, c: &FaceCoefficients, b: &[f64], x: &mut [f64], t
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use glam::DVec3;
 
@@ -220,7 +220,7 @@ mod tests {
     }
 
     /// Deterministic values in [−1, 1) (a small LCG).
-    fn noise(n: usize, seed: u64) -> Vec<f64> {
+    pub(crate) fn noise(n: usize, seed: u64) -> Vec<f64> {
         let mut state = seed;
         (0..n)
             .map(|_| {
