@@ -230,9 +230,84 @@ impl SatellitePoints {
         let m = DMat3::from_quat(orientation);
         let m = DMat3::from_cols(m.x_axis * inverse, m.y_axis * inverse, m.z_axis * inverse);
         let start = out.len();
+        let first = [0, 1, 2].map(|a| clamped_index(lo[a], grid.dims[a]));
+        let last = [0, 1, 2].map(|a| clamped_index(hi[a], grid.dims[a]));
+        if (0..3).all(|a| last[a] - first[a] <= 1) {
+            self.count_by_planes(grid, rel, &m, first, last, out);
+        } else {
+            self.count_by_lookup(grid, rel, &m, out);
+        }
+        let shares = &mut out[start..];
+        let largest = (0..shares.len()).fold(0, |best, k| if shares[k].volume > shares[best].volume { k } else { best });
+        let mut others = 0.0;
+        for (k, share) in shares.iter_mut().enumerate() {
+            if k != largest {
+                share.volume *= self.weight;
+                others += share.volume;
+            }
+        }
+        shares[largest].volume = self.volume - others;
+    }
+
+    /// Count the points per cell when the bounding box spans at most two cells along each axis
+    /// (always so for cells at least as large as the particle): a point's cell then differs from
+    /// the first cell `first` only by which side of the one plane `first[a] + 1` it lies on along
+    /// each crossed axis `a`, so one coordinate and one comparison per crossed axis place it. The
+    /// coordinates are computed as [`Self::count_by_lookup`] computes them and `x ≥ first + 1` is
+    /// exactly `floor(x) ≥ first + 1`, so both give the same counts, listed in the same order
+    /// (that of each cell's first point).
+    fn count_by_planes(&self, grid: &FluidGrid, rel: DVec3, m: &DMat3, first: [usize; 3], last: [usize; 3], out: &mut Vec<CellShare>) {
+        let mut crossed = [0usize; 3];
+        let mut crossings = 0;
+        for a in 0..3 {
+            if last[a] > first[a] {
+                crossed[crossings] = a;
+                crossings += 1;
+            }
+        }
+        let crossed = &crossed[..crossings];
+        let planes = [0, 1, 2].map(|a| (first[a] + 1) as f64);
+        let mut counts = [0u32; 8];
+        let mut first_point = [usize::MAX; 8];
+        for (k, s) in self.points.iter().enumerate() {
+            let mut corner = 0;
+            for &a in crossed {
+                let x = rel[a] + (m.x_axis[a] * s.x + m.y_axis[a] * s.y + m.z_axis[a] * s.z);
+                corner |= usize::from(x >= planes[a]) << a;
+            }
+            if counts[corner] == 0 {
+                first_point[corner] = k;
+            }
+            counts[corner] += 1;
+        }
+        let mut corners = [0usize; 8];
+        let mut touched = 0;
+        for (c, &count) in counts.iter().enumerate() {
+            if count > 0 {
+                corners[touched] = c;
+                touched += 1;
+            }
+        }
+        let corners = &mut corners[..touched];
+        corners.sort_unstable_by_key(|&c| first_point[c]);
+        for &c in corners.iter() {
+            let cell = grid.flat(first[0] + (c & 1), first[1] + ((c >> 1) & 1), first[2] + ((c >> 2) & 1));
+            // Counted in the volume slot; integers are exact in f64.
+            out.push(CellShare {
+                cell,
+                volume: counts[c] as f64,
+            });
+        }
+    }
+
+    /// Count the points per cell by looking up each point's cell, listing the cells in the order
+    /// of their first point: the general case, for a particle spanning more than two cells along
+    /// an axis.
+    fn count_by_lookup(&self, grid: &FluidGrid, rel: DVec3, m: &DMat3, out: &mut Vec<CellShare>) {
+        let start = out.len();
         let mut last = start;
         for &s in &self.points {
-            let cell = clamped_cell(grid, rel + m * s);
+            let cell = clamped_cell(grid, rel + *m * s);
             if out.get(last).is_none_or(|share| share.cell != cell) {
                 last = match out[start..].iter().position(|share| share.cell == cell) {
                     Some(k) => start + k,
@@ -245,16 +320,6 @@ impl SatellitePoints {
             // Counted in the volume slot; integers are exact in f64.
             out[last].volume += 1.0;
         }
-        let shares = &mut out[start..];
-        let largest = (0..shares.len()).fold(0, |best, k| if shares[k].volume > shares[best].volume { k } else { best });
-        let mut others = 0.0;
-        for (k, share) in shares.iter_mut().enumerate() {
-            if k != largest {
-                share.volume *= self.weight;
-                others += share.volume;
-            }
-        }
-        shares[largest].volume = self.volume - others;
     }
 }
 
@@ -503,6 +568,45 @@ impl Profile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The plane comparisons give exactly the counts, in the same order, that looking up every
+    /// point's cell gives: 20 000 random poses of the paper rod and of a sphere of its volume
+    /// around the cell corners of a 15 mm grid (where every particle crosses planes), compared
+    /// share by share, bit for bit.
+    #[test]
+    fn plane_counts_equal_cell_lookups() {
+        let grid = FluidGrid {
+            origin: DVec3::ZERO,
+            spacing: DVec3::splat(0.015),
+            dims: [4, 4, 4],
+        };
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let shapes = [
+            Shape::from_length_and_diameter(0.012, 0.003),
+            Shape::from_length_and_diameter(0.0053, 0.0053),
+        ];
+        for shape in shapes {
+            let points = SatellitePoints::new(shape, DEFAULT_SATELLITE_POINTS);
+            for _ in 0..10_000 {
+                let position = DVec3::splat(0.03) + 0.012 * DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5);
+                let orientation = DQuat::from_axis_angle(DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize(), 6.3 * next());
+                let rel = relative(&grid, position);
+                let half_extent = (shape.half_shaft() * axis_of(orientation).abs() + shape.radius) / grid.spacing;
+                let first = [0, 1, 2].map(|a| clamped_index(rel[a] - half_extent[a], 4));
+                let last = [0, 1, 2].map(|a| clamped_index(rel[a] + half_extent[a], 4));
+                let m = DMat3::from_quat(orientation);
+                let m = DMat3::from_cols(m.x_axis / 0.015, m.y_axis / 0.015, m.z_axis / 0.015);
+                let (mut by_planes, mut by_lookup) = (Vec::new(), Vec::new());
+                points.count_by_planes(&grid, rel, &m, first, last, &mut by_planes);
+                points.count_by_lookup(&grid, rel, &m, &mut by_lookup);
+                assert_eq!(by_planes, by_lookup, "at {position}, {orientation}");
+            }
+        }
+    }
 
     /// Every ring of every disc layout used holds at least 3 points (so the ring's transverse
     /// second moment is exact) and the counts add up; checked for all m up to 5000.
