@@ -1,4 +1,5 @@
-//! Cost of one gas step (predictor, pressure solve to 1e-8, correction) alone, without particles,
+//! Cost of one gas step (predictor, pressure solve to 1e-8, correction; laminar, and with the
+//! k–ε step the default model adds) alone, without particles,
 //! on the paper's grid (10 × 10 × 66 cells of 0.015 m) and on a box ten times wider
 //! (100 × 100 × 66), to show how it grows with the number of cells. The cells hold a bed: in the
 //! lower third ε = 0.45 and the semi-implicit drag coefficient β = 2e4 kg/(m³ s) (the paper
@@ -9,10 +10,28 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
 use spheroflow_systems::fluid_grid::FluidGrid;
 use spheroflow_systems::gas_fields::{GasFields, GasSettings};
+use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, TurbulenceFields, advance_turbulence};
 use spheroflow_systems::vans::advance_gas;
 use std::time::Duration;
 
-fn bed(nx: usize, ny: usize, nz: usize) -> (GasFields, GasSettings) {
+/// The paper's k–ε model: SPEC constants, 5 % inflow intensity, length scale 0.07 × 0.15 m.
+fn k_epsilon() -> KEpsilonSettings {
+    KEpsilonSettings {
+        constants: KEpsilonConstants::default(),
+        inflow_intensity: 0.05,
+        inflow_length_scale: 0.07 * 0.15,
+    }
+}
+
+/// One gas step, with the k–ε step when the fields carry turbulence.
+fn step(fields: &mut GasFields, settings: &GasSettings) {
+    advance_gas(fields, settings);
+    if fields.turbulence.is_some() {
+        advance_turbulence(fields, settings, &k_epsilon());
+    }
+}
+
+fn bed(nx: usize, ny: usize, nz: usize, turbulent: bool) -> (GasFields, GasSettings) {
     let grid = FluidGrid {
         origin: DVec3::ZERO,
         spacing: DVec3::splat(0.015),
@@ -35,9 +54,12 @@ fn bed(nx: usize, ny: usize, nz: usize) -> (GasFields, GasSettings) {
         }
     }
     fields.void_fraction_old.clone_from(&fields.void_fraction);
+    if turbulent {
+        fields.turbulence = Some(TurbulenceFields::inflow(&grid, &settings, &k_epsilon()));
+    }
     // Reach the bed's flow before timing, so each timed step starts from a developed state.
     for _ in 0..20 {
-        advance_gas(&mut fields, &settings);
+        step(&mut fields, &settings);
     }
     (fields, settings)
 }
@@ -46,9 +68,14 @@ fn gas_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("gas step");
     group.sample_size(10).measurement_time(Duration::from_secs(20));
     for (nx, ny, nz) in [(10, 10, 66), (100, 100, 66)] {
-        let (mut fields, settings) = bed(nx, ny, nz);
-        group.throughput(Throughput::Elements((nx * ny * nz) as u64));
-        group.bench_function(format!("{nx}x{ny}x{nz} cells"), |b| b.iter(|| advance_gas(&mut fields, &settings)));
+        for turbulent in [false, true] {
+            let (mut fields, settings) = bed(nx, ny, nz, turbulent);
+            let model = if turbulent { "k-epsilon" } else { "laminar" };
+            group.throughput(Throughput::Elements((nx * ny * nz) as u64));
+            group.bench_function(format!("{nx}x{ny}x{nz} cells, {model}"), |b| {
+                b.iter(|| step(&mut fields, &settings))
+            });
+        }
     }
     group.finish();
 }
