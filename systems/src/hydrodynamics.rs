@@ -81,6 +81,41 @@ pub fn solve_gas(mut gas: ResMut<GasFields>, settings: Res<GasSettings>) {
     advance_gas(&mut gas, &settings);
 }
 
+/// The gas a particle feels: the index of the cell holding its centre, that cell's void
+/// fraction `ε_f`, and the slip `v' = u_f − v_p` of the cell-centre gas velocity over the
+/// particle velocity. Drag, lift and torque all use it, so they see the same gas.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LocalGas {
+    /// Cell of the particle's centre (nearest cell when it sits on the boundary).
+    pub cell: usize,
+    /// Void fraction `ε_f` of that cell.
+    pub voidage: f64,
+    /// Slip `v' = u_f − v_p` (m/s).
+    pub slip: DVec3,
+}
+
+impl LocalGas {
+    /// The gas of `fields` at a particle of pose `pose` moving with `velocity`.
+    pub fn at(fields: &GasFields, pose: &Pose, velocity: &Velocity) -> Self {
+        let cell = fields.grid.nearest_cell(pose.position);
+        Self {
+            cell,
+            voidage: fields.void_fraction[cell],
+            slip: fields.cell_velocity(cell) - velocity.linear,
+        }
+    }
+}
+
+/// Add `−F_p / V_cell` of every particle to the explicit force density of its cell, in particle
+/// order (the sum does not depend on the number of threads): the reaction the gas feels of
+/// particle forces other than drag (`f_explicit` of the gas momentum equation).
+pub fn add_explicit_reaction(gas: &mut GasFields, forces: impl IntoIterator<Item = (usize, DVec3)>) {
+    let volume = gas.grid.cell_volume();
+    for (cell, force) in forces {
+        gas.exchange.explicit_force[cell] -= force / volume;
+    }
+}
+
 /// One particle's hydrodynamic forces and its share of the exchange.
 struct ParticleHydro {
     drag: DVec3,
@@ -91,6 +126,9 @@ struct ParticleHydro {
 }
 
 /// Drag and pressure-gradient force on every particle; gather the exchange for the next gas step.
+///
+/// Starts the exchange afresh (`explicit_force` zero): force models that feed the gas explicitly
+/// (lift) run after this system in the same phase and add to it.
 pub fn compute_drag(
     mut particles: Query<(&Pose, &Velocity, &Shape, &mut HydroForce)>,
     settings: Res<GasSettings>,
@@ -102,15 +140,12 @@ pub fn compute_drag(
         viscosity: settings.viscosity,
     };
     let fields = &*gas;
-    let grid = fields.grid;
     let per_particle: Vec<ParticleHydro> = particles
         .iter()
         .collect::<Vec<_>>()
         .par_iter()
         .map(|(pose, velocity, shape, _)| {
-            let cell = grid.nearest_cell(pose.position);
-            let voidage = fields.void_fraction[cell];
-            let slip = fields.cell_velocity(cell) - velocity.linear;
+            let LocalGas { cell, voidage, slip } = LocalGas::at(fields, pose, velocity);
             let d = drag(shape, &properties, &coupling.drag, pose.axis(), slip, voidage);
             ParticleHydro {
                 drag: d.force,

@@ -3,8 +3,9 @@
 //! directions of the force and the torque.
 //!
 //! The correlations' coefficients are data: each fit is a serde struct whose `Default` holds the
-//! paper's aspect-ratio-4 values (Tables A.1 and A.2), and another shape's fit is another value
-//! of the same struct. All functions are pure.
+//! paper's aspect-ratio-4 values (Tables A.1 and A.2), used where a scenario leaves the
+//! coefficients out, and another shape's fit is another value of the same struct. All functions
+//! are pure.
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -52,7 +53,7 @@ fn zastawny_form(k: &[f64; 10], re: f64, alpha: f64) -> f64 {
 /// Zastawny et al. (2012) lift coefficient fit (Mema 2019, Table 1 and Table A.1):
 /// `C_L = (b1/Re^b2 + b3/Re^b4) · sin(α)^(b5 + b6 Re^b7) · cos(α)^(b8 + b9 Re^b10)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct ZastawnyLift {
     /// `b1 … b10`.
     #[serde(with = "coefficient_list")]
@@ -78,7 +79,7 @@ impl ZastawnyLift {
 /// Zastawny et al. (2012) pitching-torque coefficient fit (Mema 2019, Table 1 and Table A.2):
 /// `C_T = (c1/Re^c2 + c3/Re^c4) · sin(α)^(c5 + c6 Re^c7) · cos(α)^(c8 + c9 Re^c10)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct ZastawnyTorque {
     /// `c1 … c10`.
     #[serde(with = "coefficient_list")]
@@ -104,7 +105,7 @@ impl ZastawnyTorque {
 /// Sanjeevi et al. (2018) lift coefficient fit (Mema 2019, Table 1 and Table A.1):
 /// `C_L = (b1/Re + b2/Re^b3 + b4/Re^b5) · sin(α)^(1 + b6 Re^b7) · cos(α)^(1 + b8 Re^b9)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct SanjeeviLift {
     /// `b1 … b9`.
     #[serde(with = "coefficient_list")]
@@ -132,7 +133,7 @@ impl SanjeeviLift {
 /// Sanjeevi et al. (2018) pitching-torque coefficient fit (Mema 2019, Table 1 and Table A.2):
 /// `C_T = (c1/Re^c2 + c3/Re^c4) · sin(α)^(1 + c5 Re^c6) · cos(α)^(1 + c7 Re^c8)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct SanjeeviTorque {
     /// `c1 … c8`.
     #[serde(with = "coefficient_list")]

@@ -1,0 +1,108 @@
+//! The lift force as a system of its own (SPEC §5; Mema 2019, Eqs. 13–14), switched on by the
+//! scenario: `F_L = ½ C_L ρ_f (π/4) d_v² |v'|² ê_L`, with `C_L(Re, α)` from the Zastawny or the
+//! Sanjeevi fit, optionally times the Di Felice factor `ε_f^(2−χ)`.
+//!
+//! It sees the gas the drag sees ([`LocalGas`]: the cell of the particle's centre, its void
+//! fraction and the slip of the cell-centre gas velocity) and uses the drag's Reynolds
+//! convention. It runs on coupling steps after [`compute_drag`](crate::hydrodynamics::compute_drag)
+//! and the force is held in between. In two-way coupling its reaction `−Σ F_L / V_cell` joins
+//! the exchange the drag system has just started, in the particle's cell.
+
+use crate::components::{HydroForce, Pose, Velocity};
+use crate::drag_closure::{GasProperties, ReynoldsConvention, di_felice_exponent, incidence_angle, reynolds_number};
+use crate::gas_fields::{GasFields, GasSettings};
+use crate::hydrodynamics::{Coupling, CouplingMode, LocalGas, add_explicit_reaction};
+use crate::lift_torque_closure::{SanjeeviLift, ZastawnyLift, lift_force};
+use crate::shape::Shape;
+use bevy_ecs::prelude::*;
+use glam::DVec3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Which fit gives the lift coefficient, with its coefficients (SPEC §5, Table 1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum LiftClosure {
+    /// Zastawny et al. (2012): `C_L = (b1/Re^b2 + b3/Re^b4) sin(α)^(b5 + b6 Re^b7) cos(α)^(b8 + b9 Re^b10)`.
+    Zastawny(ZastawnyLift),
+    /// Sanjeevi et al. (2018): `C_L = (b1/Re + b2/Re^b3 + b4/Re^b5) sin(α)^(1 + b6 Re^b7) cos(α)^(1 + b8 Re^b9)`.
+    Sanjeevi(SanjeeviLift),
+}
+
+impl LiftClosure {
+    /// `C_L(Re, α)` of the chosen fit.
+    pub fn coefficient(&self, re: f64, alpha: f64) -> f64 {
+        match self {
+            Self::Zastawny(fit) => fit.coefficient(re, alpha),
+            Self::Sanjeevi(fit) => fit.coefficient(re, alpha),
+        }
+    }
+
+    /// The fit's coefficients, in order (`b1 …`).
+    pub fn coefficients(&self) -> &[f64] {
+        match self {
+            Self::Zastawny(fit) => &fit.b,
+            Self::Sanjeevi(fit) => &fit.b,
+        }
+    }
+}
+
+/// The lift model of a run: present as a resource only when the scenario asks for lift.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct LiftModel {
+    /// The coefficient fit.
+    pub closure: LiftClosure,
+    /// Multiply the lift by the Di Felice factor `ε_f^(2−χ(Re))` (the authors' 2017 variant);
+    /// off in the paper.
+    pub voidage_factor: bool,
+}
+
+impl LiftModel {
+    /// Lift on a particle of shape `shape` with unit axis `axis` in slip `slip` and void fraction
+    /// `voidage`: `F_L = ½ C_L(Re, α) ρ_f (π/4) d_v² |v'|² ê_L` (Eqs. 13–14), times
+    /// `ε_f^(2−χ(Re))` when [`voidage_factor`](Self::voidage_factor) is set; `Re` in the
+    /// convention `reynolds`, `α = incidence_angle(u, v')`.
+    pub fn force(&self, shape: &Shape, gas: &GasProperties, reynolds: ReynoldsConvention, axis: DVec3, slip: DVec3, voidage: f64) -> DVec3 {
+        let dv = shape.volume_equivalent_diameter();
+        let re = reynolds_number(gas, dv, slip.length(), voidage, reynolds);
+        let coefficient = self.closure.coefficient(re, incidence_angle(axis, slip));
+        let factor = if self.voidage_factor {
+            voidage.powf(2.0 - di_felice_exponent(re))
+        } else {
+            1.0
+        };
+        factor * lift_force(coefficient, gas.density, dv, axis, slip)
+    }
+}
+
+/// Lift on every particle into `HydroForce.lift`; in two-way coupling its reaction
+/// `−F_L / V_cell` is added to `GasFields.exchange.explicit_force` of the particle's cell, in
+/// particle order.
+pub fn compute_lift(
+    mut particles: Query<(&Pose, &Velocity, &Shape, &mut HydroForce)>,
+    settings: Res<GasSettings>,
+    coupling: Res<Coupling>,
+    model: Res<LiftModel>,
+    mut gas: ResMut<GasFields>,
+) {
+    let properties = GasProperties {
+        density: settings.density,
+        viscosity: settings.viscosity,
+    };
+    let fields = &*gas;
+    let per_particle: Vec<(usize, DVec3)> = particles
+        .iter()
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|(pose, velocity, shape, _)| {
+            let local = LocalGas::at(fields, pose, velocity);
+            let force = model.force(shape, &properties, coupling.drag.reynolds, pose.axis(), local.slip, local.voidage);
+            (local.cell, force)
+        })
+        .collect();
+    for ((_, _, _, mut hydro), (_, force)) in particles.iter_mut().zip(&per_particle) {
+        hydro.lift = *force;
+    }
+    if coupling.mode == CouplingMode::TwoWay {
+        add_explicit_reaction(gas.as_mut(), per_particle);
+    }
+}

@@ -1,0 +1,99 @@
+//! The hydrodynamic pitching torque as a system of its own (SPEC §5; Mema 2019, Eqs. 17–18),
+//! switched on by the scenario: `T = ½ C_T ρ_f (π/8) d_v³ |v'|² ê_T` about the centre of mass,
+//! with `C_T(Re, α)` from the Zastawny or the Sanjeevi fit and no voidage factor.
+//!
+//! It sees the gas the drag sees ([`LocalGas`]) with the drag's Reynolds convention, runs on
+//! coupling steps after the drag and is held in between. The integrator adds it to the contact
+//! torque. It is not fed back to the gas (the paper's choice).
+
+use crate::components::{HydroForce, Pose, Velocity};
+use crate::drag_closure::{GasProperties, ReynoldsConvention, incidence_angle, reynolds_number};
+use crate::gas_fields::{GasFields, GasSettings};
+use crate::hydrodynamics::{Coupling, LocalGas};
+use crate::lift_torque_closure::{SanjeeviTorque, ZastawnyTorque, pitching_torque};
+use crate::shape::Shape;
+use bevy_ecs::prelude::*;
+use glam::DVec3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Which fit gives the pitching-torque coefficient, with its coefficients (SPEC §5, Table 1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum TorqueClosure {
+    /// Zastawny et al. (2012): `C_T = (c1/Re^c2 + c3/Re^c4) sin(α)^(c5 + c6 Re^c7) cos(α)^(c8 + c9 Re^c10)`.
+    Zastawny(ZastawnyTorque),
+    /// Sanjeevi et al. (2018): `C_T = (c1/Re^c2 + c3/Re^c4) sin(α)^(1 + c5 Re^c6) cos(α)^(1 + c7 Re^c8)`.
+    Sanjeevi(SanjeeviTorque),
+}
+
+impl TorqueClosure {
+    /// `C_T(Re, α)` of the chosen fit.
+    pub fn coefficient(&self, re: f64, alpha: f64) -> f64 {
+        match self {
+            Self::Zastawny(fit) => fit.coefficient(re, alpha),
+            Self::Sanjeevi(fit) => fit.coefficient(re, alpha),
+        }
+    }
+
+    /// The fit's coefficients, in order (`c1 …`).
+    pub fn coefficients(&self) -> &[f64] {
+        match self {
+            Self::Zastawny(fit) => &fit.c,
+            Self::Sanjeevi(fit) => &fit.c,
+        }
+    }
+}
+
+/// The pitching-torque model of a run: present as a resource only when the scenario asks for it.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct TorqueModel {
+    /// The coefficient fit.
+    pub closure: TorqueClosure,
+}
+
+impl TorqueModel {
+    /// Pitching torque on a particle of shape `shape` with unit axis `axis` in slip `slip` and
+    /// void fraction `voidage` (which enters only through a superficial Reynolds number):
+    /// `T = ½ C_T(Re, α) ρ_f (π/8) d_v³ |v'|² ê_T` (Eqs. 17–18), `α = incidence_angle(u, v')`.
+    pub fn torque(
+        &self,
+        shape: &Shape,
+        gas: &GasProperties,
+        reynolds: ReynoldsConvention,
+        axis: DVec3,
+        slip: DVec3,
+        voidage: f64,
+    ) -> DVec3 {
+        let dv = shape.volume_equivalent_diameter();
+        let re = reynolds_number(gas, dv, slip.length(), voidage, reynolds);
+        let coefficient = self.closure.coefficient(re, incidence_angle(axis, slip));
+        pitching_torque(coefficient, gas.density, dv, axis, slip)
+    }
+}
+
+/// Pitching torque on every particle into `HydroForce.torque`.
+pub fn compute_pitching_torque(
+    mut particles: Query<(&Pose, &Velocity, &Shape, &mut HydroForce)>,
+    settings: Res<GasSettings>,
+    coupling: Res<Coupling>,
+    model: Res<TorqueModel>,
+    gas: Res<GasFields>,
+) {
+    let properties = GasProperties {
+        density: settings.density,
+        viscosity: settings.viscosity,
+    };
+    let fields = &*gas;
+    let torques: Vec<DVec3> = particles
+        .iter()
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|(pose, velocity, shape, _)| {
+            let local = LocalGas::at(fields, pose, velocity);
+            model.torque(shape, &properties, coupling.drag.reynolds, pose.axis(), local.slip, local.voidage)
+        })
+        .collect();
+    for ((_, _, _, mut hydro), torque) in particles.iter_mut().zip(&torques) {
+        hydro.torque = *torque;
+    }
+}
