@@ -6,6 +6,8 @@ use serde::{Deserialize, Serialize};
 use spheroflow_systems::contact_law::{NormalDamping, RollingModel};
 use spheroflow_systems::drag_closure::DragOptions;
 use spheroflow_systems::hydrodynamics::CouplingMode;
+use spheroflow_systems::lift::LiftClosure;
+use spheroflow_systems::pitching_torque::TorqueClosure;
 use spheroflow_systems::schedule::Motion;
 use spheroflow_systems::turbulence::{KEpsilonConstants, Turbulence};
 use spheroflow_systems::void_fraction::{DEFAULT_VOID_FLOOR, VoidFractionMethod};
@@ -83,6 +85,16 @@ pub struct GasSpec {
     /// Drag closure options (Reynolds convention, lengthwise sphericity).
     #[serde(default)]
     pub drag: DragOptions,
+    /// Lift force (SPEC §5, Eqs. 13–14): `None` (default, off), `Some(Zastawny(()))` or
+    /// `Some(Sanjeevi(()))` with the paper's coefficients, or a fit's own coefficients.
+    #[serde(default)]
+    pub lift: Option<LiftClosure>,
+    /// Hydrodynamic pitching torque (SPEC §5, Eqs. 17–18), in the same form as `lift`.
+    #[serde(default)]
+    pub torque: Option<TorqueClosure>,
+    /// Multiply the lift by the Di Felice factor `ε_f^(2−χ)` (off: the paper's choice).
+    #[serde(default)]
+    pub lift_voidage: bool,
     /// Relative residual of the pressure solve.
     #[serde(default = "default_pressure_tolerance")]
     pub pressure_tolerance: f64,

@@ -14,8 +14,10 @@ use spheroflow_systems::free_rotor;
 use spheroflow_systems::gas_fields::GasFields;
 use spheroflow_systems::hydrodynamics::{VoidFractionState, compute_drag, map_void_fraction, solve_gas};
 use spheroflow_systems::integrate::Gravity;
+use spheroflow_systems::lift::{LiftModel, compute_lift};
 use spheroflow_systems::neighbours::NeighbourList;
 use spheroflow_systems::particle_arrays::ParticleArrays;
+use spheroflow_systems::pitching_torque::{TorqueModel, compute_pitching_torque};
 use spheroflow_systems::schedule::{Motion, Phase, PhaseTimings, StepBuilder, SystemCatalog};
 use spheroflow_systems::shape::{MassProperties, Shape};
 use spheroflow_systems::time::{SimulationClock, TimeStep};
@@ -199,6 +201,12 @@ impl Simulation {
                 fields.turbulence = Some(TurbulenceFields::inflow(&g.grid, &g.settings, model));
                 world.insert_resource(*model);
             }
+            if let Some(model) = g.lift {
+                world.insert_resource(model);
+            }
+            if let Some(model) = g.torque {
+                world.insert_resource(model);
+            }
             world.insert_resource(fields);
             world.insert_resource(g.settings);
             world.insert_resource(g.coupling);
@@ -228,7 +236,14 @@ impl Simulation {
             if world.contains_resource::<KEpsilonSettings>() {
                 builder.add_coupled(Phase::FluidSolve, solve_turbulence);
             }
+            // Drag first: it starts the exchange afresh, lift adds its reaction to it.
             builder.add_coupled(Phase::Hydrodynamics, compute_drag);
+            if world.contains_resource::<LiftModel>() {
+                builder.add_coupled(Phase::Hydrodynamics, compute_lift);
+            }
+            if world.contains_resource::<TorqueModel>() {
+                builder.add_coupled(Phase::Hydrodynamics, compute_pitching_torque);
+            }
         }
         let (mut schedule, catalog) = if timed { builder.with_timings() } else { builder }.finish();
         schedule.initialize(world).expect("the step graph has no cycles");

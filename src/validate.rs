@@ -12,6 +12,8 @@ use spheroflow_systems::domain::Domain;
 use spheroflow_systems::fluid_grid::FluidGrid;
 use spheroflow_systems::gas_fields::GasSettings;
 use spheroflow_systems::hydrodynamics::Coupling;
+use spheroflow_systems::lift::LiftModel;
+use spheroflow_systems::pitching_torque::TorqueModel;
 use spheroflow_systems::shape::{MassProperties, Shape};
 use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, Turbulence};
 use spheroflow_systems::void_fraction::VoidFractionMethod;
@@ -61,6 +63,10 @@ pub struct GasPlan {
     pub void_fraction: VoidFractionMethod,
     /// The k–ε model, or `None` for a laminar gas.
     pub k_epsilon: Option<KEpsilonSettings>,
+    /// The lift model, or `None` without lift.
+    pub lift: Option<LiftModel>,
+    /// The pitching-torque model, or `None` without it.
+    pub torque: Option<TorqueModel>,
 }
 
 /// Default inflow length scale as a fraction of the hydraulic diameter of the box's cross-section
@@ -109,6 +115,15 @@ impl Checks {
             self.refuse(field, value, "must be a finite number > 0");
         }
         ok
+    }
+
+    /// Every coefficient of a closure fit must be a finite number.
+    fn finite_coefficients(&mut self, field: &str, coefficients: &[f64]) {
+        for (k, c) in coefficients.iter().enumerate() {
+            if !c.is_finite() {
+                self.refuse(&format!("{field} coefficient {}", k + 1), c, "must be a finite number");
+            }
+        }
     }
 
     fn positive_vector(&mut self, field: &str, v: DVec3) -> bool {
@@ -327,6 +342,18 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
     if let Some(length) = ke.inflow_length_scale {
         checks.positive("gas.k_epsilon.inflow_length_scale", length);
     }
+    if let Some(lift) = &g.lift {
+        checks.finite_coefficients("gas.lift", lift.coefficients());
+    } else if g.lift_voidage {
+        checks.refuse(
+            "gas.lift_voidage",
+            true,
+            "is the Di Felice factor on the lift: it needs `lift` set too",
+        );
+    }
+    if let Some(torque) = &g.torque {
+        checks.finite_coefficients("gas.torque", torque.coefficients());
+    }
     let mut interval = 1;
     if checks.positive("gas.time_step", g.time_step) && scenario.time_step > 0.0 {
         let ratio = g.time_step / scenario.time_step;
@@ -386,6 +413,11 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
         },
         void_fraction: g.void_fraction,
         k_epsilon,
+        lift: g.lift.map(|closure| LiftModel {
+            closure,
+            voidage_factor: g.lift_voidage,
+        }),
+        torque: g.torque.map(|closure| TorqueModel { closure }),
     })
 }
 

@@ -583,6 +583,10 @@ bad_input! {
     k_epsilon_negative_c_mu => Expect::Invalid(&[refused("gas.k_epsilon.c_mu", "-0.09", &["must be a finite number > 0"])]);
     /// A gas (valid in every other key) whose inflow turbulence intensity is `1.5`.
     k_epsilon_intensity_above_one => Expect::Invalid(&[refused("gas.k_epsilon.inflow_intensity", "1.5", &["must lie in (0, 1)"])]);
+    /// A Zastawny lift fit whose first coefficient is `NaN`.
+    lift_nan_coefficient => Expect::Invalid(&[refused("gas.lift coefficient 1", "NaN", &["must be a finite number"])]);
+    /// `lift_voidage: true` with no lift to apply it to.
+    lift_voidage_without_lift => Expect::Invalid(&[refused("gas.lift_voidage", "true", &["it needs `lift` set too"])]);
 }
 
 /// `run` refuses the thin region too, before the world is built (no insertion is tried).
