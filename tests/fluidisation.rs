@@ -16,7 +16,7 @@
 //!    wall shear itself.
 //!
 //! Printed, not asserted: the time-mean pressure drop against the weight per area minus
-//! buoyancy. Measured in beds of 2 000–8 000 rods (0.06–0.15 m wide) it is 4–9 % below the
+//! buoyancy. Measured in beds of 2 000–8 000 rods (0.06–0.15 m wide) it is 4–12 % below the
 //! weight, because the distributor and walls carry that share through contacts (the granular
 //! pressure of a bubbling bed of 5 mm particles, and the bed resting on the distributor between
 //! slugs in narrow columns); (1) and (2) show that the deficit is carried by contacts and not
