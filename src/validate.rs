@@ -332,9 +332,20 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
         ("gas.k_epsilon.sigma_k", ke.sigma_k),
         ("gas.k_epsilon.sigma_epsilon", ke.sigma_epsilon),
         ("gas.k_epsilon.kappa", ke.kappa),
-        ("gas.k_epsilon.log_law_e", ke.log_law_e),
     ] {
         checks.positive(field, value);
+    }
+    // The log law u⁺ = ln(E y⁺)/κ must be positive from the viscous-sublayer switch y⁺ = 11.225
+    // on, or the wall viscosity turns negative or infinite.
+    if !(ke.log_law_e.is_finite() && ke.log_law_e * KEpsilonConstants::default().y_star_laminar > 1.0) {
+        checks.refuse(
+            "gas.k_epsilon.log_law_e",
+            ke.log_law_e,
+            format!(
+                "must be a finite number > {:.4} (1/11.225: the log law ln(E y⁺) must be positive above the viscous sublayer)",
+                1.0 / KEpsilonConstants::default().y_star_laminar
+            ),
+        );
     }
     if !(ke.inflow_intensity > 0.0 && ke.inflow_intensity < 1.0) {
         checks.refuse("gas.k_epsilon.inflow_intensity", ke.inflow_intensity, "must lie in (0, 1)");

@@ -581,6 +581,9 @@ bad_input! {
     )]);
     /// A gas (valid in every other key) whose k–ε constant is `c_mu: -0.09`.
     k_epsilon_negative_c_mu => Expect::Invalid(&[refused("gas.k_epsilon.c_mu", "-0.09", &["must be a finite number > 0"])]);
+    /// A gas (valid in every other key) whose log-law constant `E = 0.05` makes `ln(E y⁺)`
+    /// negative above the viscous sublayer.
+    k_epsilon_log_law_e_too_small => Expect::Invalid(&[refused("gas.k_epsilon.log_law_e", "0.05", &["must be a finite number > 0.0891"])]);
     /// A gas (valid in every other key) whose inflow turbulence intensity is `1.5`.
     k_epsilon_intensity_above_one => Expect::Invalid(&[refused("gas.k_epsilon.inflow_intensity", "1.5", &["must lie in (0, 1)"])]);
     /// A Zastawny lift fit whose first coefficient is `NaN`.

@@ -131,6 +131,28 @@ fn zero_along_and_across_the_flow() {
     }
 }
 
+/// With no slip (a rod at rest in gas at rest) lift and torque are exactly zero, not NaN: the
+/// fits diverge as Re → 0 while |v'|² → 0, so the models must not evaluate them there.
+#[test]
+fn zero_without_slip() {
+    let shape = paper_rod();
+    let gas = GasProperties::default();
+    for u in directions(8) {
+        for model in lift_models() {
+            assert_eq!(
+                model.force(&shape, &gas, ReynoldsConvention::Particle, u, DVec3::ZERO, 0.7),
+                DVec3::ZERO
+            );
+        }
+        for model in torque_models() {
+            assert_eq!(
+                model.torque(&shape, &gas, ReynoldsConvention::Particle, u, DVec3::ZERO, 0.7),
+                DVec3::ZERO
+            );
+        }
+    }
+}
+
 /// One rod of the paper size at `position` with axis `axis` in a 4 × 4 × 20-cell laminar column.
 fn scenario(axis: DVec3, position: &str, inflow: f64, gas_keys: &str, extra: &str) -> String {
     format!(

@@ -62,6 +62,10 @@ impl LiftModel {
     /// `ε_f^(2−χ(Re))` when [`voidage_factor`](Self::voidage_factor) is set; `Re` in the
     /// convention `reynolds`, `α = incidence_angle(u, v')`.
     pub fn force(&self, shape: &Shape, gas: &GasProperties, reynolds: ReynoldsConvention, axis: DVec3, slip: DVec3, voidage: f64) -> DVec3 {
+        // No slip, no force: the fits diverge as Re → 0 while |v'|² → 0 (∞ · 0).
+        if slip == DVec3::ZERO {
+            return DVec3::ZERO;
+        }
         let dv = shape.volume_equivalent_diameter();
         let re = reynolds_number(gas, dv, slip.length(), voidage, reynolds);
         let coefficient = self.closure.coefficient(re, incidence_angle(axis, slip));

@@ -64,6 +64,10 @@ impl TorqueModel {
         slip: DVec3,
         voidage: f64,
     ) -> DVec3 {
+        // No slip, no force: the fits diverge as Re → 0 while |v'|² → 0 (∞ · 0).
+        if slip == DVec3::ZERO {
+            return DVec3::ZERO;
+        }
         let dv = shape.volume_equivalent_diameter();
         let re = reynolds_number(gas, dv, slip.length(), voidage, reynolds);
         let coefficient = self.closure.coefficient(re, incidence_angle(axis, slip));
