@@ -3,6 +3,7 @@
 //! particle–gas momentum exchange gathered per cell, and the turbulence state when the gas has a
 //! turbulence model.
 
+use crate::drag_closure::GasProperties;
 use crate::fluid_grid::FluidGrid;
 use crate::pressure_poisson::SolveReport;
 use crate::turbulence::TurbulenceFields;
@@ -27,6 +28,16 @@ pub struct GasSettings {
     pub pressure_max_iterations: usize,
     /// Gravitational acceleration (m/s²).
     pub gravity: DVec3,
+}
+
+impl GasSettings {
+    /// The gas properties the closures take: `ρ_f` and `μ_f`.
+    pub fn properties(&self) -> GasProperties {
+        GasProperties {
+            density: self.density,
+            viscosity: self.viscosity,
+        }
+    }
 }
 
 /// Momentum exchange with the particles per cell, gathered at a coupling step (Eq. 8 with the

@@ -7,7 +7,7 @@
 //! `β = Σ K_p / V_cell`, `β ū_p = Σ K_p v_p / V_cell` (Eq. 8), which the next gas step uses.
 
 use crate::components::{HydroForce, Pose, Velocity};
-use crate::drag_closure::{DragOptions, GasProperties, drag};
+use crate::drag_closure::{DragOptions, drag};
 use crate::gas_fields::{GasFields, GasSettings, MomentumExchange};
 use crate::shape::Shape;
 use crate::time::SimulationClock;
@@ -135,10 +135,7 @@ pub fn compute_drag(
     coupling: Res<Coupling>,
     mut gas: ResMut<GasFields>,
 ) {
-    let properties = GasProperties {
-        density: settings.density,
-        viscosity: settings.viscosity,
-    };
+    let properties = settings.properties();
     let fields = &*gas;
     let per_particle: Vec<ParticleHydro> = particles
         .iter()

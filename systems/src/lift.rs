@@ -88,10 +88,7 @@ pub fn compute_lift(
     model: Res<LiftModel>,
     mut gas: ResMut<GasFields>,
 ) {
-    let properties = GasProperties {
-        density: settings.density,
-        viscosity: settings.viscosity,
-    };
+    let properties = settings.properties();
     let fields = &*gas;
     let per_particle: Vec<(usize, DVec3)> = particles
         .iter()

@@ -83,10 +83,7 @@ pub fn compute_pitching_torque(
     model: Res<TorqueModel>,
     gas: Res<GasFields>,
 ) {
-    let properties = GasProperties {
-        density: settings.density,
-        viscosity: settings.viscosity,
-    };
+    let properties = settings.properties();
     let fields = &*gas;
     let torques: Vec<DVec3> = particles
         .iter()
