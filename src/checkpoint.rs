@@ -1,21 +1,28 @@
-//! Checkpoints: the complete particle state and contact histories, versioned and checksummed.
+//! Checkpoints: the complete state of a run, versioned and checksummed — the particles with the
+//! forces they carry between steps, the neighbour list with its contact histories, the gas fields
+//! with the turbulence, the step counter and how far the run's outputs had got (log, frames,
+//! samples and the analyses' running sums). A run continued from one is bit for bit the run that
+//! was not stopped. No random numbers are drawn while stepping (the insertion's seed is used up
+//! before step 0 and its particles are in the checkpoint), so there is no generator state to keep.
 //!
 //! Layout: the 8 magic bytes `SPHFCKPT`, format version (u32 LE), payload length (u64 LE), CRC-32
 //! of the payload (u32 LE), then the payload (postcard encoding of [`Checkpoint`]).
 
-use crate::atomic::write_atomic;
+use crate::analysis::run_analysis::RunAnalysis;
+use crate::atomic::write_atomic_verified;
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
-use spheroflow_systems::components::ContactForce;
+use spheroflow_systems::components::{ContactForce, HydroForce};
 use spheroflow_systems::contact_law::ContactHistory;
 use spheroflow_systems::domain::Domain;
-use spheroflow_systems::neighbours::WallHistory;
+use spheroflow_systems::gas_fields::GasFields;
+use spheroflow_systems::neighbours::{NeighbourState, WallHistory};
 use spheroflow_systems::shape::Shape;
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"SPHFCKPT";
 /// Version of the checkpoint layout this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER: usize = 8 + 4 + 8 + 4;
 
 /// One particle's state.
@@ -29,10 +36,14 @@ pub struct ParticleRecord {
     pub orientation: DQuat,
     /// Velocity (m/s).
     pub velocity: DVec3,
+    /// Angular velocity (rad/s), as the integrator left it.
+    pub angular_velocity: DVec3,
     /// Angular momentum (kg m²/s).
     pub angular_momentum: DVec3,
     /// Contact force and torque of the last step (the Verlet half kick needs them).
     pub contact: ContactForce,
+    /// Hydrodynamic forces of the last coupling step (held until the next one).
+    pub hydro: HydroForce,
 }
 
 /// Everything needed to continue from a state.
@@ -50,6 +61,31 @@ pub struct Checkpoint {
     pub pair_history: Vec<(u32, u32, ContactHistory)>,
     /// Histories of listed particle–wall pairs `(particle, wall, history)`.
     pub wall_history: Vec<(u32, u8, WallHistory)>,
+    /// The neighbour list exactly, for a run that continues (a new run from this state starts
+    /// from the histories above and builds its own list).
+    pub neighbours: NeighbourState,
+    /// The gas, when the run has one.
+    pub gas: Option<GasFields>,
+    /// How far the run's outputs had got, when a run wrote the checkpoint.
+    pub progress: Option<RunProgress>,
+}
+
+/// How far a run's outputs had got when it wrote a checkpoint, so that a continued run carries
+/// on with them: the log is cut back to its length then, the frame collections list the frames
+/// written by then, the sample file is cut back to its samples then, and the analyses continue
+/// from their running sums.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunProgress {
+    /// Bytes of `log.csv`.
+    pub log_bytes: u64,
+    /// Frames of `particles.pvd` (time, file).
+    pub particle_frames: Vec<(f64, String)>,
+    /// Frames of `gas.pvd` (time, file).
+    pub gas_frames: Vec<(f64, String)>,
+    /// Samples in `samples.bin`.
+    pub samples: u64,
+    /// The analyses made as the run sampled, when it makes them.
+    pub analysis: Option<RunAnalysis>,
 }
 
 /// Why a checkpoint could not be read or written.
@@ -101,7 +137,8 @@ impl Checkpoint {
         None
     }
 
-    /// Encode and write atomically to `path`.
+    /// Encode and write atomically to `path`: the file at `path` is replaced only once the new
+    /// one is on disk and reads back the same (see [`write_atomic_verified`]).
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
         let payload = postcard::to_stdvec(self).map_err(|e| CheckpointError::Corrupt {
             path: path.to_path_buf(),
@@ -113,7 +150,7 @@ impl Checkpoint {
         bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
         bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
         bytes.extend_from_slice(&payload);
-        write_atomic(path, &bytes).map_err(|source| CheckpointError::Io {
+        write_atomic_verified(path, &bytes).map_err(|source| CheckpointError::Io {
             path: path.to_path_buf(),
             source,
         })

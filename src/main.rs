@@ -1,14 +1,19 @@
 //! The `spheroflow` command line.
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
+use signal_hook::consts::{SIGINT, SIGTERM};
+use signal_hook::flag;
 use spheroflow::key_settings::{KeySettings, set_keys};
 use spheroflow::parse::read_scenario;
+use spheroflow::run::{RunOptions, RunStopped, Start};
 use spheroflow::simulation::Simulation;
 use spheroflow::validate::{RunPlan, validate};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize};
 
 /// CFD-DEM simulator for spherocylinders in gas-fluidised beds.
 #[derive(Parser)]
@@ -40,6 +45,11 @@ enum Command {
         /// Output folder (default: out/<scenario name>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Continue the run in this output folder from its latest checkpoint (or from this
+        /// checkpoint file of it), bit for bit as if it had not stopped; the scenario must be the
+        /// one it ran (end_time may change).
+        #[arg(long, value_name = "PATH", conflicts_with = "out")]
+        resume: Option<PathBuf>,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -186,6 +196,44 @@ fn closures(
     Ok(())
 }
 
+/// `spheroflow run`: afresh into `out` (default: out/<scenario name>), or continuing the run at
+/// `resume`; SIGINT and SIGTERM stop it with a checkpoint (a second signal ends it at once).
+fn run(plan: RunPlan, scenario: &Path, out: Option<PathBuf>, resume: Option<&Path>, threads_requested: Option<usize>) -> Result<()> {
+    let (out, start) = match resume {
+        Some(path) => spheroflow::resume::resume_point(&plan, path)?,
+        None => (out.unwrap_or_else(|| spheroflow::run::default_output(scenario)), Start::Fresh),
+    };
+    match &start {
+        Start::Resume { checkpoint, path } => eprintln!("continuing from {} (step {})", path.display(), checkpoint.step),
+        Start::Fresh if resume.is_some() => eprintln!("{} holds no checkpoint yet: starting from the beginning", out.display()),
+        Start::Fresh => {}
+    }
+    let stop = Arc::new(AtomicUsize::new(0));
+    let pending = Arc::new(AtomicBool::new(false));
+    for signal in [SIGINT, SIGTERM] {
+        flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&pending)).context("cannot watch for signals")?;
+        flag::register(signal, Arc::clone(&pending)).context("cannot watch for signals")?;
+        flag::register_usize(signal, Arc::clone(&stop), signal as usize).context("cannot watch for signals")?;
+    }
+    let options = RunOptions {
+        threads: threads(threads_requested)?,
+        progress: std::io::stderr().is_terminal(),
+        stop: Some(stop),
+    };
+    let summary = spheroflow::run::run_with(plan, &out, &options, start)?;
+    println!(
+        "ran {} steps to t = {:.6} s in {:.1} s ({:.3e} particle-steps/s){}; output in {}",
+        summary.steps,
+        summary.time,
+        summary.wall_seconds,
+        summary.throughput,
+        if summary.came_to_rest { ", bed at rest" } else { "" },
+        out.display()
+    );
+    println!("final state hash {:016x}", summary.state_hash);
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -198,22 +246,9 @@ fn main() -> ExitCode {
             scenario,
             set,
             out,
+            resume,
             threads: t,
-        } => plan(&scenario, &set).and_then(|plan| {
-            let out = out.unwrap_or_else(|| spheroflow::run::default_output(&scenario));
-            let summary = spheroflow::run::run(plan, &out, threads(t)?, std::io::stderr().is_terminal())?;
-            println!(
-                "ran {} steps to t = {:.6} s in {:.1} s ({:.3e} particle-steps/s){}; output in {}",
-                summary.steps,
-                summary.time,
-                summary.wall_seconds,
-                summary.throughput,
-                if summary.came_to_rest { ", bed at rest" } else { "" },
-                out.display()
-            );
-            println!("final state hash {:016x}", summary.state_hash);
-            Ok(())
-        }),
+        } => plan(&scenario, &set).and_then(|plan| run(plan, &scenario, out, resume.as_deref(), t)),
         Command::Analyze {
             run_dir,
             from,
@@ -306,7 +341,8 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+            e.downcast_ref::<RunStopped>()
+                .map_or(ExitCode::FAILURE, |stop| ExitCode::from(stop.exit_code()))
         }
     }
 }

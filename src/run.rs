@@ -1,30 +1,45 @@
 //! The run loop: step the simulation to its end time, with a progress bar, the energy log, VTK
-//! frames at their interval, the samples for the analyses and a final checkpoint. Every file is
-//! whole at every moment, so a run that stops midway keeps what it wrote.
+//! frames at their interval, the samples for the analyses, the stability guards, checkpoints of
+//! the whole state at their interval and on SIGINT/SIGTERM, and a final checkpoint. Every file is
+//! whole at every moment, so a run that stops midway keeps what it wrote, and a run continued from
+//! a checkpoint (`--resume`) writes bit for bit what the uninterrupted run would have.
 
-use crate::analysis::grid::AnalysisGrid;
-use crate::analysis::run_analysis::{AnalysisOptions, RunAnalysis};
-use crate::analyze::{ANALYSIS_DIR, run_name};
-use crate::atomic::write_atomic;
-use crate::run_log::{GasLine, LogLine, RunLog};
-use crate::sample::Sample;
-use crate::sample_file::{SAMPLES_FILE, SampleHeader, SampleWriter};
-use crate::simulation::{Simulation, pressure_drop};
+use crate::atomic::{remove_temporaries, write_atomic};
+use crate::checkpoint::Checkpoint;
+use crate::run_outputs::RunOutputs;
+use crate::simulation::Simulation;
+use crate::stability::{GuardSpec, Instability, check_stability};
 use crate::validate::RunPlan;
-use crate::vtk::{Collection, gas_vti, particles_vtp};
-use anyhow::{Context, Result, bail};
+use crate::vtk::particles_vtp;
+use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use spheroflow_systems::contact::ContactResults;
-use spheroflow_systems::gas_fields::{GasFields, GasSettings};
-use spheroflow_systems::neighbours::NeighbourList;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Name of the resolved scenario a run leaves in its output folder.
 pub const SCENARIO_FILE: &str = "scenario.ron";
 
-/// Name of the checkpoint a run leaves in its output folder.
+/// Name of the checkpoint a run leaves in its output folder at its end.
 pub const FINAL_CHECKPOINT: &str = "final.ckpt";
+
+/// Name of the checkpoint a run writes at `output.checkpoint_interval` and when stopped by a
+/// signal, replaced each time.
+pub const CHECKPOINT_FILE: &str = "checkpoint.ckpt";
+
+/// Folder of the checkpoints kept with `output.keep_checkpoints`.
+pub const KEPT_CHECKPOINTS: &str = "checkpoints";
+
+/// Name of the checkpoint of the last state that passed the stability guards, written when a
+/// guard stops the run.
+pub const LAST_GOOD_CHECKPOINT: &str = "last_good.ckpt";
+
+/// Name of the particle frame of that state.
+pub const LAST_GOOD_FRAME: &str = "last_good.vtp";
+
+/// DEM steps between guard checks in a run without gas (with gas: every coupling step).
+pub const GUARD_INTERVAL_WITHOUT_GAS: u64 = 10;
 
 /// How a run went.
 #[derive(Clone, Debug)]
@@ -43,173 +58,242 @@ pub struct RunSummary {
     pub came_to_rest: bool,
 }
 
+/// How a run is carried out.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Worker threads.
+    pub threads: usize,
+    /// Show a progress bar on the terminal.
+    pub progress: bool,
+    /// Set to a signal number (non-zero) to stop the run: it writes a checkpoint of the state
+    /// after the step in progress and stops with [`RunStopped::Interrupted`].
+    pub stop: Option<Arc<AtomicUsize>>,
+}
+
+/// Where a run starts.
+#[derive(Clone, Debug)]
+pub enum Start {
+    /// From the scenario's initial state, with new outputs.
+    Fresh,
+    /// From a checkpoint a run of the same scenario wrote into the output folder, continuing
+    /// its outputs.
+    Resume {
+        /// The checkpoint.
+        checkpoint: Box<Checkpoint>,
+        /// Its file.
+        path: PathBuf,
+    },
+}
+
+/// Why a run stopped before its end, with what it left for the user.
+#[derive(Debug, thiserror::Error)]
+pub enum RunStopped {
+    /// A signal asked the run to stop.
+    #[error(
+        "stopped by signal {signal} after step {step} (t = {time:.6} s); the state is in {}: continue with `spheroflow run SCENARIO --resume {}`",
+        checkpoint.display(),
+        folder.display()
+    )]
+    Interrupted {
+        /// The signal number.
+        signal: usize,
+        /// Steps completed.
+        step: u64,
+        /// Simulated time (s).
+        time: f64,
+        /// The checkpoint written.
+        checkpoint: PathBuf,
+        /// The output folder.
+        folder: PathBuf,
+    },
+    /// A stability guard failed.
+    #[error(
+        "stability guard: {instability}\nthe last state that passed the guards (step {good_step}, t = {good_time:.6} s) is in {} (particles: {})",
+        last_good.display(),
+        frame.display()
+    )]
+    Unstable {
+        /// What failed.
+        instability: Instability,
+        /// Step of the last state that passed.
+        good_step: u64,
+        /// Its simulated time (s).
+        good_time: f64,
+        /// Its checkpoint.
+        last_good: PathBuf,
+        /// Its particle frame.
+        frame: PathBuf,
+    },
+}
+
+impl RunStopped {
+    /// The exit status the command ends with: 128 + the signal (as a shell reports a process
+    /// ended by it), 3 for an instability.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Interrupted { signal, .. } => (128 + *signal).min(255) as u8,
+            Self::Unstable { .. } => 3,
+        }
+    }
+}
+
 /// Steps in an interval of simulated time (at least 1).
 fn steps_in(interval: f64, dt: f64) -> u64 {
     ((interval / dt).round() as u64).max(1)
 }
 
-fn log_line(sim: &mut Simulation) -> LogLine {
-    let energy = sim.energy();
-    let results = sim.world.resource::<ContactResults>();
-    let (contacts_particle, contacts_wall) = results.contact_count();
-    let max_overlap = results.max_overlap();
-    LogLine {
-        step: sim.step_count(),
-        time: sim.time(),
-        energy,
-        contacts_particle,
-        contacts_wall,
-        max_overlap_over_width: max_overlap / sim.plan.shape.width(),
-        neighbour_builds: sim.world.resource::<NeighbourList>().builds,
-        gas: sim
-            .world
-            .get_resource::<GasFields>()
-            .map(|gas| gas_balance(gas, sim.world.resource::<GasSettings>().density)),
-    }
-}
-
-/// Pressure drop from the inflow face to the outlet (see [`pressure_drop`]) and the gas mass flux
-/// in and out.
-fn gas_balance(gas: &GasFields, density: f64) -> GasLine {
-    GasLine {
-        pressure_drop: pressure_drop(gas),
-        mass_in: gas.mass_flux_through_layer(0, density),
-        mass_out: gas.mass_flux_through_layer(gas.grid.dims[2], density),
-        pressure_iterations: gas.last_solve.map_or(0, |r| r.iterations),
-    }
-}
-
-/// Run `plan` into `out` on `threads` threads; `progress` shows a bar on the terminal.
-///
-/// A `samples.bin` already in `out` is removed as the run starts, so the folder never pairs this
-/// run's scenario with another run's samples; with `output.sampling` the run starts a new one
-/// (header only) once its particles exist and appends a sample at every sampling step.
+/// Run `plan` afresh into `out` on `threads` threads; `progress` shows a bar on the terminal.
 pub fn run(plan: RunPlan, out: &Path, threads: usize, progress: bool) -> Result<RunSummary> {
+    let options = RunOptions {
+        threads,
+        progress,
+        stop: None,
+    };
+    run_with(plan, out, &options, Start::Fresh)
+}
+
+/// The last checkpoint a run holds in memory: the state a failed guard replays from.
+struct LastCheckpoint {
+    checkpoint: Option<Checkpoint>,
+    step: Option<u64>,
+}
+
+/// Run `plan` into `out` from `start`.
+///
+/// The resolved scenario is written first, and the temporaries of writes a kill interrupted are
+/// removed. Each step is followed, in this order, by its log line, sample and frame (when due),
+/// the stability guards (every coupling step; every [`GUARD_INTERVAL_WITHOUT_GAS`] steps without
+/// gas; and before every checkpoint), then the checkpoint (when due). A stop request is honoured
+/// between steps. When a guard fails, the state of the last check that passed is made again by
+/// replaying from the last checkpoint (the run is deterministic) and written as
+/// [`LAST_GOOD_CHECKPOINT`] and [`LAST_GOOD_FRAME`].
+pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -> Result<RunSummary> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))?;
     let resolved = ron::ser::to_string_pretty(&plan.scenario, ron::ser::PrettyConfig::default()).context("cannot encode the scenario")?;
     write_atomic(&out.join(SCENARIO_FILE), resolved.as_bytes()).with_context(|| format!("cannot write into {}", out.display()))?;
+    remove_temporaries(out).with_context(|| format!("cannot clear unfinished writes in {}", out.display()))?;
 
     let steps = plan.steps;
     let dt = plan.scenario.time_step;
-    let log_every = steps_in(plan.scenario.output.log_interval, dt);
-    let vtk_every = plan.scenario.output.vtk_interval.map(|i| steps_in(i, dt));
+    let output = plan.scenario.output.clone();
+    let log_every = steps_in(output.log_interval, dt);
+    let vtk_every = output.vtk_interval.map(|i| steps_in(i, dt));
+    let checkpoint_every = output.checkpoint_interval.map(|i| steps_in(i, dt));
+    let guard_every = plan.gas.as_ref().map_or(GUARD_INTERVAL_WITHOUT_GAS, |g| g.coupling.interval);
+    let guards = GuardSpec::default();
     let rest_speed = plan.scenario.stop_when_at_rest;
-    let sampling = plan.sampling;
-    let samples_path = out.join(SAMPLES_FILE);
-    match std::fs::remove_file(&samples_path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            return Err(e).with_context(|| format!("cannot remove the old {}", samples_path.display()));
-        }
-        _ => {}
-    }
-    // The analyses run as the samples are taken, on the gas grid (without gas, `analyze
-    // --cell-size` makes them afterwards from the samples).
-    let mut analysis = match (&sampling, &plan.gas) {
-        (Some(_), Some(_)) => Some(RunAnalysis::new(
-            AnalysisGrid::of_scenario(&plan.scenario, None)?,
-            &AnalysisOptions::default(),
-        )),
-        _ => None,
-    };
-    let mut sim = Simulation::new(plan, threads)?;
-    let n = sim.particle_count() as u64;
-    let mut samples = sampling
-        .map(|s| {
-            let header = SampleHeader {
-                particle_count: n as usize,
-                time_step: dt,
-                interval: s.every as f64 * dt,
-                start: s.first_step as f64 * dt,
-            };
-            SampleWriter::create(&samples_path, header).map(|writer| (s, writer))
-        })
-        .transpose()?;
-    let mut take_sample = |sim: &mut Simulation| -> Result<()> {
-        if let Some((s, writer)) = &mut samples
-            && s.samples_at(sim.step_count())
-        {
-            let sample = Sample::take(sim);
-            writer.append(&sample)?;
-            if let Some(analysis) = &mut analysis {
-                analysis.add(&sample);
-            }
-        }
-        Ok(())
-    };
-    take_sample(&mut sim)?;
-    let mut log = RunLog::create(&out.join("log.csv"), sim.plan.gas.is_some()).context("cannot create log.csv")?;
-    let mut frames = Collection::new(out.join("particles.pvd"));
-    let mut gas_frames = Collection::new(out.join("gas.pvd"));
-    let mut write_frame = |sim: &mut Simulation| -> Result<()> {
-        let name = format!("particles_{:08}.vtp", sim.step_count());
-        frames
-            .add(sim.time(), &name, &particles_vtp(&sim.snapshot()))
-            .with_context(|| format!("cannot write {name}"))?;
-        if let Some(gas) = sim.world.get_resource::<GasFields>() {
-            let name = format!("gas_{:08}.vti", sim.step_count());
-            gas_frames
-                .add(sim.time(), &name, &gas_vti(gas))
-                .with_context(|| format!("cannot write {name}"))?;
-        }
-        Ok(())
-    };
-    if vtk_every.is_some() {
-        write_frame(&mut sim)?;
-    }
+    let replay_plan = plan.clone();
 
-    let bar = if progress { ProgressBar::new(steps) } else { ProgressBar::hidden() };
+    let (mut sim, mut outputs, mut last) = match start {
+        Start::Fresh => {
+            let mut sim = Simulation::new(plan, options.threads)?;
+            let n = sim.particle_count();
+            let mut outputs = RunOutputs::create(out, &sim.plan, n)?;
+            outputs.sample(&mut sim)?;
+            if vtk_every.is_some() {
+                outputs.frame(&mut sim)?;
+            }
+            let last = LastCheckpoint {
+                checkpoint: None,
+                step: None,
+            };
+            (sim, outputs, last)
+        }
+        Start::Resume { checkpoint, path } => {
+            let progress = checkpoint.progress.clone().with_context(|| {
+                format!(
+                    "{} was not written by a run, so there are no outputs to continue; start a new run from it with particles.creation: Checkpoint(path: ...)",
+                    path.display()
+                )
+            })?;
+            let step = checkpoint.step;
+            let mut sim = Simulation::resume(plan, (*checkpoint).clone(), &path, options.threads)?;
+            let n = sim.particle_count();
+            let outputs = RunOutputs::resume(out, &sim.plan, n, progress)?;
+            let last = LastCheckpoint {
+                checkpoint: Some(*checkpoint),
+                step: Some(step),
+            };
+            (sim, outputs, last)
+        }
+    };
+    let n = sim.particle_count() as u64;
+    let first_step = sim.step_count();
+
+    let bar = if options.progress {
+        ProgressBar::new(steps - first_step)
+    } else {
+        ProgressBar::hidden()
+    };
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {percent:>3}% t = {msg} | elapsed {elapsed_precise} | ETA {eta_precise}")
             .expect("valid template"),
     );
-    let start = Instant::now();
+    let clock = Instant::now();
     let mut came_to_rest = false;
-    let start_step = sim.step_count();
-    for k in 1..=steps {
-        sim.step();
-        if k % log_every == 0 || k == steps {
-            let line = log_line(&mut sim);
-            log.write(&line).context("cannot write log.csv")?;
-            if !(line.energy.kinetic().is_finite() && line.energy.potential.is_finite()) {
-                let path = out.join("failed.ckpt");
-                sim.checkpoint().write(&path)?;
-                bail!(
-                    "the state became non-finite at step {} (t = {:.6} s); last state written to {}",
-                    line.step,
-                    line.time,
-                    path.display()
-                );
+    let mut good_step = first_step;
+    for step in first_step + 1..=steps {
+        if let Some(signal) = options.stop.as_ref().map(|s| s.load(Ordering::SeqCst)).filter(|&s| s != 0) {
+            bar.finish_and_clear();
+            let path = out.join(CHECKPOINT_FILE);
+            write_checkpoint(&mut sim, &mut outputs, out, false, &mut last).map_err(|e| output_failed(e, out, &last))?;
+            return Err(RunStopped::Interrupted {
+                signal,
+                step: sim.step_count(),
+                time: sim.time(),
+                checkpoint: path,
+                folder: out.to_path_buf(),
             }
-            let elapsed = start.elapsed().as_secs_f64();
-            bar.set_position(k);
+            .into());
+        }
+        sim.step();
+        if step % log_every == 0 || step == steps {
+            let line = outputs.log(&mut sim).map_err(|e| output_failed(e, out, &last))?;
+            let elapsed = clock.elapsed().as_secs_f64();
+            bar.set_position(step - first_step);
             bar.set_message(format!(
                 "{:.4} s of {:.4} s | {:.3e} particle-steps/s",
                 sim.time(),
                 steps as f64 * dt,
-                (k * n) as f64 / elapsed
+                ((step - first_step) * n) as f64 / elapsed
             ));
             if rest_speed.is_some_and(|v| line.energy.rms_speed() < v) {
                 came_to_rest = true;
             }
         }
-        take_sample(&mut sim)?;
-        if vtk_every.is_some_and(|e| k % e == 0) || (vtk_every.is_some() && came_to_rest) {
-            write_frame(&mut sim)?;
+        outputs.sample(&mut sim).map_err(|e| output_failed(e, out, &last))?;
+        if vtk_every.is_some_and(|e| step % e == 0) || (vtk_every.is_some() && came_to_rest) {
+            outputs.frame(&mut sim).map_err(|e| output_failed(e, out, &last))?;
+        }
+        let checkpoint_due = checkpoint_every.is_some_and(|e| step % e == 0) && step < steps && !came_to_rest;
+        if step % guard_every == 0 || checkpoint_due || step == steps || came_to_rest {
+            if let Err(instability) = check_stability(&mut sim, &guards) {
+                bar.finish_and_clear();
+                return Err(last_good(replay_plan, &last, good_step, options.threads, out, instability)?.into());
+            }
+            good_step = step;
+        }
+        if checkpoint_due {
+            write_checkpoint(&mut sim, &mut outputs, out, output.keep_checkpoints, &mut last).map_err(|e| output_failed(e, out, &last))?;
         }
         if came_to_rest {
             break;
         }
     }
     bar.finish_and_clear();
-    let wall_seconds = start.elapsed().as_secs_f64();
-    let taken = sim.step_count() - start_step;
-    if let Some((_, writer)) = samples {
-        writer.finish()?;
+    let wall_seconds = clock.elapsed().as_secs_f64();
+    let taken = sim.step_count() - first_step;
+    let mut checkpoint = sim.checkpoint();
+    checkpoint.progress = Some(outputs.progress());
+    outputs.finish().map_err(|e| output_failed(e, out, &last))?;
+    checkpoint.write(&out.join(FINAL_CHECKPOINT))?;
+    // The final checkpoint supersedes the last interval one.
+    match std::fs::remove_file(out.join(CHECKPOINT_FILE)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(e).with_context(|| format!("cannot remove {}", out.join(CHECKPOINT_FILE).display()));
+        }
+        _ => {}
     }
-    if let Some(analysis) = &analysis {
-        analysis.write(&out.join(ANALYSIS_DIR), &run_name(out))?;
-    }
-    sim.checkpoint().write(&out.join(FINAL_CHECKPOINT))?;
     Ok(RunSummary {
         steps: taken,
         time: sim.time(),
@@ -217,6 +301,70 @@ pub fn run(plan: RunPlan, out: &Path, threads: usize, progress: bool) -> Result<
         throughput: (taken * n) as f64 / wall_seconds,
         state_hash: sim.state_hash(),
         came_to_rest,
+    })
+}
+
+/// Flush `outputs`, write the state of `sim` with their progress as [`CHECKPOINT_FILE`] (and,
+/// with `keep`, into [`KEPT_CHECKPOINTS`]), and remember it as the last checkpoint.
+fn write_checkpoint(sim: &mut Simulation, outputs: &mut RunOutputs, out: &Path, keep: bool, last: &mut LastCheckpoint) -> Result<()> {
+    outputs.sync()?;
+    let mut checkpoint = sim.checkpoint();
+    checkpoint.progress = Some(outputs.progress());
+    checkpoint.write(&out.join(CHECKPOINT_FILE))?;
+    if keep {
+        let dir = out.join(KEPT_CHECKPOINTS);
+        std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        checkpoint.write(&dir.join(kept_checkpoint_name(checkpoint.step)))?;
+    }
+    last.step = Some(checkpoint.step);
+    last.checkpoint = Some(checkpoint);
+    Ok(())
+}
+
+/// File name of the kept checkpoint of `step`.
+pub fn kept_checkpoint_name(step: u64) -> String {
+    format!("step_{step:012}.ckpt")
+}
+
+/// An output that could not be written, with what the run leaves behind.
+fn output_failed(e: anyhow::Error, out: &Path, last: &LastCheckpoint) -> anyhow::Error {
+    let left = match last.step {
+        Some(step) => format!(
+            "the run stopped; its last checkpoint, of step {step}, is intact in {}",
+            out.join(CHECKPOINT_FILE).display()
+        ),
+        None => "the run stopped before its first checkpoint".to_string(),
+    };
+    e.context(left)
+}
+
+/// Make the state of `good_step` again by replaying `plan` from the last checkpoint (or from the
+/// start), write it as [`LAST_GOOD_CHECKPOINT`] and [`LAST_GOOD_FRAME`] in `out`, and return the
+/// stop it explains.
+fn last_good(
+    plan: RunPlan,
+    last: &LastCheckpoint,
+    good_step: u64,
+    threads: usize,
+    out: &Path,
+    instability: Instability,
+) -> Result<RunStopped> {
+    let mut sim = match &last.checkpoint {
+        Some(c) => Simulation::resume(plan, c.clone(), &out.join(CHECKPOINT_FILE), threads)?,
+        None => Simulation::new(plan, threads)?,
+    };
+    while sim.step_count() < good_step {
+        sim.step();
+    }
+    let (last_good, frame) = (out.join(LAST_GOOD_CHECKPOINT), out.join(LAST_GOOD_FRAME));
+    sim.checkpoint().write(&last_good)?;
+    write_atomic(&frame, particles_vtp(&sim.snapshot()).as_bytes()).with_context(|| format!("cannot write {}", frame.display()))?;
+    Ok(RunStopped::Unstable {
+        instability,
+        good_step,
+        good_time: sim.time(),
+        last_good,
+        frame,
     })
 }
 

@@ -2,8 +2,8 @@
 //! Each line goes to the file in one write, so a killed run leaves only whole lines.
 
 use spheroflow_systems::diagnostics::BedEnergy;
-use std::fs::File;
-use std::io::Write;
+use std::fs::{File, OpenOptions};
+use std::io::{Seek, SeekFrom, Write};
 use std::path::Path;
 
 /// Column names of the log, in order.
@@ -50,6 +50,7 @@ pub struct LogLine {
 #[derive(Debug)]
 pub struct RunLog {
     file: File,
+    length: u64,
 }
 
 impl RunLog {
@@ -62,7 +63,38 @@ impl RunLog {
             format!("{COLUMNS}\n")
         };
         file.write_all(header.as_bytes())?;
-        Ok(Self { file })
+        Ok(Self {
+            file,
+            length: header.len() as u64,
+        })
+    }
+
+    /// Continue the log at `path` of a run stopped when it was `length` bytes long: what was
+    /// logged after that is cut off, and lines are appended from there. A log shorter than that
+    /// is not this run's and is refused.
+    pub fn resume(path: &Path, length: u64) -> std::io::Result<Self> {
+        let file = OpenOptions::new().write(true).open(path)?;
+        let found = file.metadata()?.len();
+        if found < length {
+            return Err(std::io::Error::other(format!(
+                "{} holds {found} bytes, the checkpoint was written when it held {length}",
+                path.display()
+            )));
+        }
+        file.set_len(length)?;
+        let mut file = file;
+        file.seek(SeekFrom::End(0))?;
+        Ok(Self { file, length })
+    }
+
+    /// Flush the lines written so far to disk.
+    pub fn sync(&self) -> std::io::Result<()> {
+        self.file.sync_all()
+    }
+
+    /// Bytes in the log so far.
+    pub fn length(&self) -> u64 {
+        self.length
     }
 
     /// Append one line.
@@ -87,6 +119,8 @@ impl RunLog {
             ));
         }
         line.push('\n');
-        self.file.write_all(line.as_bytes())
+        self.file.write_all(line.as_bytes())?;
+        self.length += line.len() as u64;
+        Ok(())
     }
 }

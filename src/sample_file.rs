@@ -173,6 +173,16 @@ pub enum SampleFileError {
         /// Particles in the sample.
         found: usize,
     },
+    /// A run to continue holds fewer samples than its checkpoint says it had written.
+    #[error("{}: holds {length} bytes, fewer than the {records} samples the checkpoint says the run had written", file.display())]
+    FewerSamplesThanCheckpoint {
+        /// The file.
+        file: PathBuf,
+        /// Samples the checkpoint counts.
+        records: usize,
+        /// The file's length (bytes).
+        length: u64,
+    },
     /// A sample is not later than the one before it.
     #[error("{}: record {record} at t = {time} s is not after the record before it (t = {previous} s)", file.display())]
     TimeOrder {
@@ -259,6 +269,58 @@ impl SampleWriter {
         })
     }
 
+    /// Continue the sample file at `path` of a run stopped when it held `records` samples: the
+    /// samples after those are cut off and new ones are appended. A file whose header is not
+    /// `header`, or that holds fewer samples, is refused.
+    pub fn resume(path: &Path, header: SampleHeader, records: usize) -> Result<Self, SampleFileError> {
+        let write_error = |source| SampleFileError::Write {
+            file: path.to_path_buf(),
+            source,
+        };
+        let record_bytes = header.record_bytes().ok_or_else(|| SampleFileError::CorruptHeader {
+            file: path.to_path_buf(),
+            reason: format!("{} particles make a record too long to address", header.particle_count),
+        })?;
+        let mut file = OpenOptions::new().read(true).write(true).open(path).map_err(write_error)?;
+        let length = file.metadata().map_err(write_error)?.len();
+        let kept = HEADER_BYTES + records as u64 * record_bytes;
+        if length < kept {
+            return Err(SampleFileError::FewerSamplesThanCheckpoint {
+                file: path.to_path_buf(),
+                records,
+                length,
+            });
+        }
+        let mut stored = vec![0u8; HEADER_BYTES as usize];
+        file.read_exact(&mut stored).map_err(write_error)?;
+        if stored != header.encode() {
+            return Err(SampleFileError::CorruptHeader {
+                file: path.to_path_buf(),
+                reason: "its header is not the header of the run being continued".into(),
+            });
+        }
+        let last_time = if records == 0 {
+            None
+        } else {
+            let mut time = [0u8; 8];
+            file.seek(SeekFrom::Start(kept - record_bytes)).map_err(write_error)?;
+            file.read_exact(&mut time).map_err(write_error)?;
+            Some(f64::from_le_bytes(time))
+        };
+        file.set_len(kept).map_err(write_error)?;
+        file.seek(SeekFrom::End(0)).map_err(write_error)?;
+        Ok(Self {
+            file,
+            path: path.to_path_buf(),
+            header,
+            record_bytes,
+            records,
+            length: kept,
+            last_time,
+            buffer: Vec::new(),
+        })
+    }
+
     /// Append `sample` as one record, handed to the operating system in one write (no buffering
     /// in the program). A failed write is cut off again, so the file stays whole.
     pub fn append(&mut self, sample: &Sample) -> Result<(), SampleFileError> {
@@ -300,11 +362,17 @@ impl SampleWriter {
         self.records
     }
 
-    /// Flush the file to disk.
-    pub fn finish(self) -> Result<(), SampleFileError> {
-        self.file
-            .sync_all()
-            .map_err(|source| SampleFileError::Write { file: self.path, source })
+    /// Flush what was appended so far to disk.
+    pub fn sync(&mut self) -> Result<(), SampleFileError> {
+        self.file.sync_all().map_err(|source| SampleFileError::Write {
+            file: self.path.clone(),
+            source,
+        })
+    }
+
+    /// Flush the file to disk and close it.
+    pub fn finish(mut self) -> Result<(), SampleFileError> {
+        self.sync()
     }
 }
 

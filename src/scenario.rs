@@ -391,6 +391,14 @@ pub struct OutputSpec {
     /// Samples of the bed for the analyses (`samples.bin`); `None` takes none.
     #[serde(default)]
     pub sampling: Option<SamplingSpec>,
+    /// Simulated time between checkpoints of the whole state (`checkpoint.ckpt`, replaced each
+    /// time), which `run --resume` continues from (s); `None` writes none until the end.
+    #[serde(default = "default_checkpoint_interval")]
+    pub checkpoint_interval: Option<f64>,
+    /// Keep every checkpoint as `checkpoints/step_<step>.ckpt` as well, to continue from any of
+    /// them later.
+    #[serde(default)]
+    pub keep_checkpoints: bool,
 }
 
 /// When the bed is sampled for the analyses of SPEC §7 (the paper: every 0.01 s from 5 s).
@@ -408,12 +416,18 @@ fn default_log_interval() -> f64 {
     1e-3
 }
 
+fn default_checkpoint_interval() -> Option<f64> {
+    Some(0.1)
+}
+
 impl Default for OutputSpec {
     fn default() -> Self {
         Self {
             vtk_interval: None,
             log_interval: default_log_interval(),
             sampling: None,
+            checkpoint_interval: default_checkpoint_interval(),
+            keep_checkpoints: false,
         }
     }
 }

@@ -24,6 +24,7 @@ use spheroflow_systems::shape::{MassProperties, Shape};
 use spheroflow_systems::time::{SimulationClock, TimeStep};
 use spheroflow_systems::turbulence::{KEpsilonSettings, TurbulenceFields, solve_turbulence};
 use spheroflow_systems::void_fraction::SolidVolumeMapper;
+use std::path::Path;
 
 /// Pressure drop across the bed (Pa): the mean pressure of the bottom layer of cells,
 /// extrapolated half a cell down to the inflow face from the mean of the layer above, relative to
@@ -356,7 +357,7 @@ impl Simulation {
         h
     }
 
-    /// The complete state as a checkpoint.
+    /// The complete state as a checkpoint (without the run's progress, which the run loop adds).
     pub fn checkpoint(&mut self) -> Checkpoint {
         let particles: Vec<ParticleRecord> = self
             .snapshot()
@@ -366,19 +367,21 @@ impl Simulation {
                 position: p.pose.position,
                 orientation: p.pose.orientation,
                 velocity: p.velocity.linear,
+                angular_velocity: p.velocity.angular,
                 angular_momentum: p.angular_momentum,
                 contact: p.contact,
+                hydro: p.hydro,
             })
             .collect();
-        let arrays = self.world.resource::<ParticleArrays>();
-        let identity: Vec<u32>;
-        let order = if arrays.order.len() == particles.len() {
-            &arrays.order
-        } else {
-            identity = (0..particles.len() as u32).collect();
-            &identity
-        };
-        let (pair_history, wall_history) = self.world.resource::<NeighbourList>().export_history(order);
+        let mut arrays = std::mem::take(self.world.resource_mut::<ParticleArrays>().as_mut());
+        if arrays.order.len() != particles.len() {
+            // Before the first step the arrays are empty: their order is the query order.
+            arrays.reset_order(particles.len());
+        }
+        let list = self.world.resource::<NeighbourList>();
+        let (pair_history, wall_history) = list.export_history(&arrays.order);
+        let neighbours = list.state(&arrays);
+        *self.world.resource_mut::<ParticleArrays>() = arrays;
         Checkpoint {
             step: self.step_count(),
             time_step: self.plan.scenario.time_step,
@@ -386,7 +389,77 @@ impl Simulation {
             particles,
             pair_history,
             wall_history,
+            neighbours,
+            gas: self.world.get_resource::<GasFields>().cloned(),
+            progress: None,
         }
+    }
+
+    /// The simulation of `plan` in the state `checkpoint` holds, to continue the run that wrote
+    /// it: the particles with the forces they carry between steps, the step counter, the
+    /// neighbour list exactly as it stood and the gas. Stepping it gives bit for bit what the run
+    /// would have given had it not stopped. A checkpoint of other particles, another time step, a
+    /// step past the plan's end, a gas on another grid or with another turbulence model, or an
+    /// inconsistent neighbour list is refused with the reason.
+    pub fn resume(plan: RunPlan, checkpoint: Checkpoint, path: &Path, threads: usize) -> Result<Self, SetupError> {
+        let refuse = |reason: String| SetupError::Mismatch {
+            path: path.display().to_string(),
+            reason,
+        };
+        if let Some(reason) = checkpoint.mismatch(&plan.shape, plan.scenario.particles.density, &plan.domain) {
+            return Err(refuse(reason));
+        }
+        if checkpoint.time_step != plan.scenario.time_step {
+            return Err(refuse(format!(
+                "it was written with a time step of {} s, the scenario's is {} s",
+                checkpoint.time_step, plan.scenario.time_step
+            )));
+        }
+        if checkpoint.step > plan.steps {
+            return Err(refuse(format!(
+                "it is at step {}, past the scenario's end at step {}",
+                checkpoint.step, plan.steps
+            )));
+        }
+        match (&checkpoint.gas, &plan.gas) {
+            (None, None) => {}
+            (Some(gas), Some(g)) => {
+                if gas.grid != g.grid {
+                    return Err(refuse(format!(
+                        "its gas grid is {:?} cells of {} m, the scenario's {:?} cells of {} m",
+                        gas.grid.dims, gas.grid.spacing, g.grid.dims, g.grid.spacing
+                    )));
+                }
+                if gas.turbulence.is_some() != g.k_epsilon.is_some() {
+                    return Err(refuse("its gas and the scenario's have different turbulence models".into()));
+                }
+                if let Some(reason) = gas.field_size_mismatch() {
+                    return Err(refuse(reason));
+                }
+            }
+            (Some(_), None) => return Err(refuse("it has a gas, the scenario has none".into())),
+            (None, Some(_)) => return Err(refuse("it has no gas, the scenario has one".into())),
+        }
+        let particles = ParticleInit::from_checkpoint(&checkpoint);
+        let n = particles.len();
+        let mut sim = Self::with_particles(plan, &particles, threads)?;
+        let world = &mut sim.world;
+        let mut q = world.query::<(&mut Velocity, &mut HydroForce)>();
+        for ((mut velocity, mut hydro), record) in q.iter_mut(world).zip(&checkpoint.particles) {
+            velocity.angular = record.angular_velocity;
+            *hydro = record.hydro;
+        }
+        world.resource_mut::<SimulationClock>().step = checkpoint.step;
+        let mut arrays = std::mem::take(world.resource_mut::<ParticleArrays>().as_mut());
+        world
+            .resource_mut::<NeighbourList>()
+            .restore_state(&mut arrays, n, checkpoint.neighbours)
+            .map_err(refuse)?;
+        *world.resource_mut::<ParticleArrays>() = arrays;
+        if let Some(gas) = checkpoint.gas {
+            world.insert_resource(gas);
+        }
+        Ok(sim)
     }
 }
 

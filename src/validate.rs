@@ -260,6 +260,12 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
     if let Some(v) = scenario.output.vtk_interval {
         checks.positive("output.vtk_interval", v);
     }
+    if let Some(v) = scenario.output.checkpoint_interval
+        && checks.positive("output.checkpoint_interval", v)
+        && dt_ok
+    {
+        checks.whole_steps("output.checkpoint_interval", v, scenario.time_step);
+    }
     let sampling = scenario
         .output
         .sampling

@@ -108,6 +108,17 @@ impl Collection {
         Self { path, frames: Vec::new() }
     }
 
+    /// The collection at `path` of a run that had written `frames` (time, file) when it stopped;
+    /// the next [`Self::add`] rewrites the collection file with them and the new frame.
+    pub fn resume(path: PathBuf, frames: Vec<(f64, String)>) -> Self {
+        Self { path, frames }
+    }
+
+    /// The frames so far (time, file).
+    pub fn frames(&self) -> &[(f64, String)] {
+        &self.frames
+    }
+
     /// Write frame `file` (a name in the collection's folder) for time `time`, then the collection.
     pub fn add(&mut self, time: f64, file: &str, contents: &str) -> std::io::Result<()> {
         let dir = self.path.parent().unwrap_or(Path::new("."));

@@ -7,9 +7,10 @@ use super::csv_number;
 use super::grid::AnalysisGrid;
 use crate::plot::{CellMaps, MapPanel, Shading};
 use crate::sample::Sample;
+use serde::{Deserialize, Serialize};
 
 /// Running mean `|I ω|` per x–z cell.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AngularMomentumMap {
     grid: AnalysisGrid,
     sums: Vec<f64>,

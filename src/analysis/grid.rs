@@ -5,9 +5,10 @@
 use super::AnalysisError;
 use crate::scenario::Scenario;
 use glam::{DVec3, Vec3};
+use serde::{Deserialize, Serialize};
 
 /// The cells the analyses average over.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AnalysisGrid {
     /// Edge of the cubic cells (m).
     pub cell_size: f64,

@@ -5,9 +5,10 @@
 //! expands, so the measure is of the bed's middle whatever its height.
 
 use crate::sample::Sample;
+use serde::{Deserialize, Serialize};
 
 /// Running `⟨|v_z|⟩_mid`.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MidBedSpeed {
     sum: f64,
     count: u64,

@@ -7,9 +7,10 @@ use super::csv_number;
 use super::grid::AnalysisGrid;
 use crate::plot::{Curve, LineFamily};
 use crate::sample::Sample;
+use serde::{Deserialize, Serialize};
 
 /// Running occupancy of the layers of a grid.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Occupancy {
     grid: AnalysisGrid,
     /// Centres counted per layer over all samples.
@@ -19,7 +20,7 @@ pub struct Occupancy {
 }
 
 /// One layer of the result.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OccupancyLayer {
     /// Layer index `k`.
     pub k: usize,

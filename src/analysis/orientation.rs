@@ -14,6 +14,7 @@
 use super::csv_number;
 use crate::plot::{Curve, LineFamily};
 use crate::sample::Sample;
+use serde::{Deserialize, Serialize};
 
 /// Number of bins over `[−1, 1]`.
 pub const BINS: usize = 40;
@@ -21,10 +22,10 @@ pub const BINS: usize = 40;
 pub const BIN_WIDTH: f64 = 2.0 / BINS as f64;
 
 /// Running histogram of `u_z`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OrientationDistribution {
     /// Half-counts per bin (each particle-sample adds 1 to its bin and 1 to the mirror bin).
-    half_counts: [u64; BINS],
+    half_counts: Vec<u64>,
     /// Particle-samples counted.
     particles: u64,
     /// Particle-samples with `|u_z| > 0.9`.
@@ -36,7 +37,7 @@ pub struct OrientationDistribution {
 impl Default for OrientationDistribution {
     fn default() -> Self {
         Self {
-            half_counts: [0; BINS],
+            half_counts: vec![0; BINS],
             particles: 0,
             along: 0,
             across: 0,
@@ -81,7 +82,7 @@ impl OrientationDistribution {
     /// `f_p` per bin (NaN before any particle).
     pub fn density(&self) -> [f64; BINS] {
         let norm = 2.0 * self.particles as f64 * BIN_WIDTH;
-        self.half_counts.map(|n| n as f64 / norm)
+        std::array::from_fn(|b| self.half_counts[b] as f64 / norm)
     }
 
     /// Particle-samples counted.

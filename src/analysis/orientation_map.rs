@@ -10,12 +10,13 @@ use super::{csv_number, short};
 use crate::plot::{CellMaps, MapPanel, Shading};
 use crate::sample::Sample;
 use plotters::style::RGBColor;
+use serde::{Deserialize, Serialize};
 
 /// The paper's bound on the differences of the diagonal of `S` for a random cell.
 pub const RANDOM_TOLERANCE: f64 = 0.1;
 
 /// The class of a cell.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum OrientationClass {
     /// No particle visited the cell.
     Empty,
@@ -56,7 +57,7 @@ impl OrientationClass {
 }
 
 /// One cell of the result.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OrientationCell {
     /// Particle-visits counted.
     pub count: u64,
@@ -67,7 +68,7 @@ pub struct OrientationCell {
 }
 
 /// Running orientation tensors of the x–z plane in one y row.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OrientationMap {
     grid: AnalysisGrid,
     row: usize,

@@ -11,6 +11,7 @@ use super::time_series::{self, Bubbling, TimeSeries};
 use super::velocity_profile::{self, PAPER_HEIGHTS, VelocityProfiles};
 use super::{AnalysisError, csv_number, short, write_text};
 use crate::sample::Sample;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// What the analyses measure where, and over which samples.
@@ -36,7 +37,7 @@ impl Default for AnalysisOptions {
 }
 
 /// The analyses of one run.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunAnalysis {
     grid: AnalysisGrid,
     from_time: f64,

@@ -17,6 +17,7 @@
 use super::csv_number;
 use crate::plot::{Curve, LineFamily};
 use crate::sample::Sample;
+use serde::{Deserialize, Serialize};
 
 /// Highest frequency searched for the bubbling peak (Hz): bubbling beds cycle at about 0.5 to
 /// 5 Hz (the paper's cycle lasts about 1.2 s), so this leaves a wide margin and bounds the work of
@@ -24,7 +25,7 @@ use crate::sample::Sample;
 pub const MAX_FREQUENCY: f64 = 25.0;
 
 /// The bed at one sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BedState {
     /// Simulated time (s).
     pub time: f64,
@@ -48,7 +49,7 @@ pub struct Bubbling {
 }
 
 /// Running bed height and pressure drop.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TimeSeries {
     states: Vec<BedState>,
 }

@@ -8,12 +8,13 @@ use super::grid::AnalysisGrid;
 use super::{csv_number, short};
 use crate::plot::{Curve, LineFamily};
 use crate::sample::Sample;
+use serde::{Deserialize, Serialize};
 
 /// The paper's profile heights (m), cell centres of its 0.015 m grid.
 pub const PAPER_HEIGHTS: [f64; 3] = [0.0675, 0.1875, 0.3075];
 
 /// Running `v_z` profiles at a few heights.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct VelocityProfiles {
     grid: AnalysisGrid,
     row: usize,
@@ -27,7 +28,7 @@ pub struct VelocityProfiles {
 }
 
 /// One profile of the result.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Profile {
     /// The height asked for (m).
     pub requested_z: f64,

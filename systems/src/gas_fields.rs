@@ -43,7 +43,7 @@ impl GasSettings {
 /// Momentum exchange with the particles per cell, gathered at a coupling step (Eq. 8 with the
 /// drag treated semi-implicitly): `R_fp = −β (u_f − ū_p) − F_explicit`, where
 /// `β = Σ K_p / V_cell` and `β ū_p = Σ K_p v_p / V_cell` over the particles of the cell.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MomentumExchange {
     /// `β = Σ K_p / V_cell` (kg/(m³ s)).
     pub beta: Vec<f64>,
@@ -66,7 +66,7 @@ impl MomentumExchange {
 }
 
 /// The gas state.
-#[derive(Resource, Clone, Debug)]
+#[derive(Resource, Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GasFields {
     /// The grid.
     pub grid: FluidGrid,
@@ -110,6 +110,36 @@ impl GasFields {
             last_solve: None,
             turbulence: None,
         }
+    }
+
+    /// Why these fields cannot be the gas of their grid, if they cannot: a field whose length is
+    /// not its number of cells or faces (a checkpoint written by another build, or tampered with).
+    pub fn field_size_mismatch(&self) -> Option<String> {
+        let [nx, ny, nz] = self.grid.dims;
+        let cells = self.grid.cell_count();
+        let mut sizes = vec![
+            ("void fraction", self.void_fraction.len(), cells),
+            ("previous void fraction", self.void_fraction_old.len(), cells),
+            ("x-velocity", self.u.len(), (nx + 1) * ny * nz),
+            ("y-velocity", self.v.len(), nx * (ny + 1) * nz),
+            ("z-velocity", self.w.len(), nx * ny * (nz + 1)),
+            ("pressure", self.pressure.len(), cells),
+            ("exchange coefficient", self.exchange.beta.len(), cells),
+            ("exchange velocity", self.exchange.beta_velocity.len(), cells),
+            ("exchange force", self.exchange.explicit_force.len(), cells),
+        ];
+        if let Some(t) = &self.turbulence {
+            sizes.extend([
+                ("k", t.k.len(), cells),
+                ("ε", t.epsilon.len(), cells),
+                ("eddy viscosity", t.eddy_viscosity.len(), cells),
+                ("wall viscosity", t.wall_viscosity.len(), cells),
+            ]);
+        }
+        sizes
+            .into_iter()
+            .find(|&(_, len, expected)| len != expected)
+            .map(|(name, len, expected)| format!("its gas {name} has {len} values, its grid needs {expected}"))
     }
 
     /// Index of x-face `(i, j, k)`, `i ≤ nx`.

@@ -19,6 +19,7 @@ use crate::segment::closest_points;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// Most neighbour-grid cells per particle: a box mostly empty gets larger cells.
 const MAX_CELLS_PER_PARTICLE: usize = 8;
@@ -27,7 +28,7 @@ const MAX_CELLS_PER_PARTICLE: usize = 8;
 const BUILD_CHUNK: usize = 512;
 
 /// A listed particle pair, `first < second`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct ParticlePair {
     /// Index of the first particle.
     pub first: u32,
@@ -36,7 +37,7 @@ pub struct ParticlePair {
 }
 
 /// A listed particle–wall pair.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct WallPair {
     /// Index of the particle.
     pub particle: u32,
@@ -469,6 +470,91 @@ impl NeighbourList {
         self.reference_position = vec![DVec3::ZERO; n];
         self.reference_axis = vec![DVec3::ZERO; n];
         self.builds = 0;
+    }
+
+    /// The list exactly as it stands, with the arrays' spatial order, so that a run restored from
+    /// it (see [`Self::restore_state`]) rebuilds at the same steps, lists the same pairs in the
+    /// same order and so sums every contact force in the same order: bit for bit the same run.
+    pub fn state(&self, arrays: &ParticleArrays) -> NeighbourState {
+        NeighbourState {
+            order: arrays.order.clone(),
+            pairs: self.pairs.iter().zip(&self.pair_history).map(|(p, h)| (*p, *h)).collect(),
+            wall_pairs: self.wall_pairs.iter().zip(&self.wall_history).map(|(p, h)| (*p, *h)).collect(),
+            reference_position: self.reference_position.clone(),
+            reference_axis: self.reference_axis.clone(),
+            builds: self.builds,
+        }
+    }
+
+    /// Put back a list saved by [`Self::state`] for `n` particles, and the arrays' order with it.
+    /// A state that cannot belong to `n` particles (an order that is not a permutation, pairs out
+    /// of range or out of order, lengths that differ) is refused with the reason and leaves both
+    /// untouched.
+    pub fn restore_state(&mut self, arrays: &mut ParticleArrays, n: usize, state: NeighbourState) -> Result<(), String> {
+        state.check(n)?;
+        let (pairs, pair_history): (Vec<ParticlePair>, Vec<ContactHistory>) = state.pairs.into_iter().unzip();
+        let (wall_pairs, wall_history): (Vec<WallPair>, Vec<WallHistory>) = state.wall_pairs.into_iter().unzip();
+        self.pairs = pairs;
+        self.pair_history = pair_history;
+        self.first_offsets = offsets(n, self.pairs.iter().map(|p| p.first));
+        self.index_second_roles(n);
+        self.wall_pairs = wall_pairs;
+        self.wall_history = wall_history;
+        self.wall_offsets = offsets(n, self.wall_pairs.iter().map(|p| p.particle));
+        self.reference_position = state.reference_position;
+        self.reference_axis = state.reference_axis;
+        self.builds = state.builds;
+        arrays.order = state.order;
+        arrays.index_ranks();
+        Ok(())
+    }
+}
+
+/// A saved [`NeighbourList`] (see [`NeighbourList::state`]): the arrays' order, the listed pairs
+/// with their histories (array indices), the centres and axes of the last build and the build
+/// count.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NeighbourState {
+    /// Query row of each array index ([`ParticleArrays::order`]).
+    pub order: Vec<u32>,
+    /// Listed particle pairs and their histories, sorted by pair.
+    pub pairs: Vec<(ParticlePair, ContactHistory)>,
+    /// Listed particle–wall pairs and their histories, sorted by pair.
+    pub wall_pairs: Vec<(WallPair, WallHistory)>,
+    /// Centres at the last build, per array index (m).
+    pub reference_position: Vec<DVec3>,
+    /// Axes at the last build, per array index.
+    pub reference_axis: Vec<DVec3>,
+    /// Builds so far.
+    pub builds: u64,
+}
+
+impl NeighbourState {
+    /// Why this state cannot be the list of `n` particles, if it cannot.
+    fn check(&self, n: usize) -> Result<(), String> {
+        let mut seen = vec![false; n];
+        let permutation = self.order.len() == n
+            && self.order.iter().all(|&row| {
+                let fresh = (row as usize) < n && !seen[row as usize];
+                if fresh {
+                    seen[row as usize] = true;
+                }
+                fresh
+            });
+        if !permutation {
+            return Err(format!("its particle order is not an order of {n} particles"));
+        }
+        if self.reference_position.len() != n || self.reference_axis.len() != n {
+            return Err(format!("its neighbour list was built for another number of particles than {n}"));
+        }
+        let pairs_fit =
+            self.pairs.iter().all(|(p, _)| p.first < p.second && (p.second as usize) < n) && self.pairs.windows(2).all(|w| w[0].0 < w[1].0);
+        let walls_fit = self.wall_pairs.iter().all(|(p, _)| (p.particle as usize) < n && p.wall < 6)
+            && self.wall_pairs.windows(2).all(|w| w[0].0 < w[1].0);
+        if !(pairs_fit && walls_fit) {
+            return Err("its neighbour list names particles or walls that do not exist".into());
+        }
+        Ok(())
     }
 }
 

@@ -77,7 +77,8 @@ impl ParticleArrays {
         self.index_ranks();
     }
 
-    fn index_ranks(&mut self) {
+    /// Recompute `rank` as the inverse of `order`.
+    pub fn index_ranks(&mut self) {
         self.rank.resize(self.order.len(), 0);
         for (k, &row) in self.order.iter().enumerate() {
             self.rank[row as usize] = k as u32;

@@ -14,6 +14,7 @@
 use crate::fluid_grid::FluidGrid;
 use crate::multigrid::{self, Multigrid, PARALLEL_CELLS};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// Cells per chunk of the deterministic reductions.
 const CHUNK: usize = 4096;
@@ -31,7 +32,7 @@ pub struct FaceCoefficients {
 }
 
 /// Outcome of a solve.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SolveReport {
     /// Iterations taken.
     pub iterations: usize,

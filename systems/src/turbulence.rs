@@ -126,7 +126,7 @@ impl KEpsilonSettings {
 
 /// The turbulence state per gas cell, carried by [`GasFields::turbulence`] (the momentum
 /// predictor reads the viscosities from there; `None` is the laminar gas).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TurbulenceFields {
     /// Turbulent kinetic energy k per cell (m²/s²).
     pub k: Vec<f64>,

@@ -1,0 +1,116 @@
+//! Where `spheroflow run SCENARIO --resume PATH` continues: the run folder and the checkpoint,
+//! checked against the scenario. A run continues only the scenario it ran (its `end_time` may
+//! change, to stop earlier or go on longer); PATH is the run's output folder, whose latest
+//! checkpoint is taken, or one checkpoint file in it (or in its `checkpoints/` folder).
+
+use crate::checkpoint::Checkpoint;
+use crate::parse::read_scenario;
+use crate::run::{CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, SCENARIO_FILE, Start};
+use crate::scenario::Scenario;
+use crate::validate::RunPlan;
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+
+/// The output folder and start of the run of `plan` continued from `path`. A folder with the
+/// run's scenario and no checkpoint yet starts afresh ([`Start::Fresh`]).
+pub fn resume_point(plan: &RunPlan, path: &Path) -> Result<(PathBuf, Start)> {
+    let (folder, file) = if path.is_file() {
+        let parent = path.parent().unwrap_or(Path::new("."));
+        let folder = if parent.file_name().is_some_and(|n| n == KEPT_CHECKPOINTS) {
+            parent.parent().unwrap_or(Path::new("."))
+        } else {
+            parent
+        };
+        (folder.to_path_buf(), Some(path.to_path_buf()))
+    } else if path.is_dir() {
+        (path.to_path_buf(), None)
+    } else {
+        bail!("--resume {}: no such run folder or checkpoint", path.display());
+    };
+    let stored = folder.join(SCENARIO_FILE);
+    if !stored.is_file() {
+        bail!(
+            "--resume {}: {} holds no run to continue (it has no {SCENARIO_FILE})",
+            path.display(),
+            folder.display()
+        );
+    }
+    let ran = read_scenario(&stored).with_context(|| format!("--resume {}: the run's scenario", path.display()))?;
+    if let Some(keys) = differing_keys(&ran, &plan.scenario) {
+        bail!(
+            "--resume {}: {} is not the scenario of the run in {} (it differs in {}); a run continues only the scenario it ran, apart from end_time",
+            path.display(),
+            plan.file.display(),
+            folder.display(),
+            keys.join(", ")
+        );
+    }
+    let candidates = match file {
+        Some(file) => vec![file],
+        None => [CHECKPOINT_FILE, FINAL_CHECKPOINT]
+            .iter()
+            .map(|name| folder.join(name))
+            .filter(|p| p.is_file())
+            .collect(),
+    };
+    let mut latest: Option<(Checkpoint, PathBuf)> = None;
+    for candidate in candidates {
+        let checkpoint = Checkpoint::read(&candidate).with_context(|| format!("--resume {}", path.display()))?;
+        if latest.as_ref().is_none_or(|(c, _)| checkpoint.step > c.step) {
+            latest = Some((checkpoint, candidate));
+        }
+    }
+    let start = match latest {
+        Some((checkpoint, path)) => Start::Resume {
+            checkpoint: Box::new(checkpoint),
+            path,
+        },
+        None => Start::Fresh,
+    };
+    Ok((folder, start))
+}
+
+/// The dotted keys in which `a` and `b` differ, apart from `end_time`; `None` when they do not.
+fn differing_keys(a: &Scenario, b: &Scenario) -> Option<Vec<String>> {
+    let mut b = b.clone();
+    b.end_time = a.end_time;
+    if *a == b {
+        return None;
+    }
+    let value = |s: &Scenario| ron::to_string(s).ok().and_then(|text| ron::from_str::<ron::Value>(&text).ok());
+    let mut keys = Vec::new();
+    if let (Some(va), Some(vb)) = (value(a), value(&b)) {
+        collect_differences(&va, &vb, "", &mut keys);
+    }
+    if keys.is_empty() {
+        keys.push("its settings".into());
+    }
+    Some(keys)
+}
+
+/// Push the dotted path of every leaf where `a` and `b` differ, descending into maps (the
+/// scenario's structs).
+fn collect_differences(a: &ron::Value, b: &ron::Value, prefix: &str, keys: &mut Vec<String>) {
+    match (a, b) {
+        (ron::Value::Map(ma), ron::Value::Map(mb)) => {
+            for (k, va) in ma.iter() {
+                let name = match k {
+                    ron::Value::String(s) => s.clone(),
+                    other => format!("{other:?}"),
+                };
+                let path = if prefix.is_empty() { name } else { format!("{prefix}.{name}") };
+                match mb.get(k) {
+                    Some(vb) => collect_differences(va, vb, &path, keys),
+                    None => keys.push(path),
+                }
+            }
+        }
+        (ron::Value::Option(Some(a)), ron::Value::Option(Some(b))) => collect_differences(a, b, prefix, keys),
+        _ if a != b => keys.push(if prefix.is_empty() {
+            "the scenario".into()
+        } else {
+            prefix.to_string()
+        }),
+        _ => {}
+    }
+}

@@ -1,0 +1,200 @@
+//! What a run writes as it goes — the log, the VTK frames and their collections, the samples and
+//! the analyses made from them — started afresh or continued from a checkpoint's
+//! [`RunProgress`], so that a continued run writes what the uninterrupted run would have.
+
+use crate::analysis::grid::AnalysisGrid;
+use crate::analysis::run_analysis::{AnalysisOptions, RunAnalysis};
+use crate::analyze::{ANALYSIS_DIR, run_name};
+use crate::checkpoint::RunProgress;
+use crate::run_log::{GasLine, LogLine, RunLog};
+use crate::sample::Sample;
+use crate::sample_file::{SAMPLES_FILE, SampleHeader, SampleWriter};
+use crate::simulation::{Simulation, pressure_drop};
+use crate::validate::{RunPlan, SamplingPlan};
+use crate::vtk::{Collection, gas_vti, particles_vtp};
+use anyhow::{Context, Result};
+use spheroflow_systems::contact::ContactResults;
+use spheroflow_systems::gas_fields::{GasFields, GasSettings};
+use spheroflow_systems::neighbours::NeighbourList;
+use std::path::{Path, PathBuf};
+
+/// Name of the run log in the output folder.
+pub const LOG_FILE: &str = "log.csv";
+
+/// The open outputs of a run.
+pub struct RunOutputs {
+    out: PathBuf,
+    log: RunLog,
+    frames: Collection,
+    gas_frames: Collection,
+    samples: Option<(SamplingPlan, SampleWriter)>,
+    analysis: Option<RunAnalysis>,
+}
+
+impl RunOutputs {
+    /// New outputs in `out` for the run of `plan` with `particles` particles. A `samples.bin`
+    /// already there is removed, so the folder never pairs this run's scenario with another
+    /// run's samples; with `output.sampling` a new one is started (header only). With sampling
+    /// and gas the analyses are made as the samples are taken, on the gas grid (without gas,
+    /// `analyze --cell-size` makes them afterwards from the samples).
+    pub fn create(out: &Path, plan: &RunPlan, particles: usize) -> Result<Self> {
+        let samples_path = out.join(SAMPLES_FILE);
+        match std::fs::remove_file(&samples_path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(e).with_context(|| format!("cannot remove the old {}", samples_path.display()));
+            }
+            _ => {}
+        }
+        let analysis = match (&plan.sampling, &plan.gas) {
+            (Some(_), Some(_)) => Some(RunAnalysis::new(
+                AnalysisGrid::of_scenario(&plan.scenario, None)?,
+                &AnalysisOptions::default(),
+            )),
+            _ => None,
+        };
+        let samples = plan
+            .sampling
+            .map(|s| SampleWriter::create(&samples_path, sample_header(plan, s, particles)).map(|writer| (s, writer)))
+            .transpose()?;
+        Ok(Self {
+            out: out.to_path_buf(),
+            log: RunLog::create(&out.join(LOG_FILE), plan.gas.is_some()).with_context(|| format!("cannot create {LOG_FILE}"))?,
+            frames: Collection::new(out.join("particles.pvd")),
+            gas_frames: Collection::new(out.join("gas.pvd")),
+            samples,
+            analysis,
+        })
+    }
+
+    /// The outputs in `out` of the run of `plan` continued from `progress`: the log and the
+    /// samples are cut back to what they held then and continue from there, the collections
+    /// list the frames written by then, the analyses continue from their running sums.
+    pub fn resume(out: &Path, plan: &RunPlan, particles: usize, progress: RunProgress) -> Result<Self> {
+        let samples = plan
+            .sampling
+            .map(|s| {
+                let header = sample_header(plan, s, particles);
+                SampleWriter::resume(&out.join(SAMPLES_FILE), header, progress.samples as usize).map(|writer| (s, writer))
+            })
+            .transpose()?;
+        let log_path = out.join(LOG_FILE);
+        Ok(Self {
+            out: out.to_path_buf(),
+            log: RunLog::resume(&log_path, progress.log_bytes).with_context(|| format!("cannot continue {}", log_path.display()))?,
+            frames: Collection::resume(out.join("particles.pvd"), progress.particle_frames),
+            gas_frames: Collection::resume(out.join("gas.pvd"), progress.gas_frames),
+            samples,
+            analysis: progress.analysis,
+        })
+    }
+
+    /// How far the outputs have got, for a checkpoint.
+    pub fn progress(&self) -> RunProgress {
+        RunProgress {
+            log_bytes: self.log.length(),
+            particle_frames: self.frames.frames().to_vec(),
+            gas_frames: self.gas_frames.frames().to_vec(),
+            samples: self.samples.as_ref().map_or(0, |(_, w)| w.records() as u64),
+            analysis: self.analysis.clone(),
+        }
+    }
+
+    /// Flush the appended files (log, samples) to disk, so that a checkpoint written next never
+    /// counts more than the disk holds.
+    pub fn sync(&mut self) -> Result<()> {
+        self.log.sync().with_context(|| format!("cannot write {LOG_FILE}"))?;
+        if let Some((_, writer)) = &mut self.samples {
+            writer.sync()?;
+        }
+        Ok(())
+    }
+
+    /// Append a log line of the state of `sim`, and return it.
+    pub fn log(&mut self, sim: &mut Simulation) -> Result<LogLine> {
+        let line = log_line(sim);
+        self.log.write(&line).with_context(|| format!("cannot write {LOG_FILE}"))?;
+        Ok(line)
+    }
+
+    /// Sample the bed when its step is a sampling step, and feed the analyses.
+    pub fn sample(&mut self, sim: &mut Simulation) -> Result<()> {
+        if let Some((s, writer)) = &mut self.samples
+            && s.samples_at(sim.step_count())
+        {
+            let sample = Sample::take(sim);
+            writer.append(&sample)?;
+            if let Some(analysis) = &mut self.analysis {
+                analysis.add(&sample);
+            }
+        }
+        Ok(())
+    }
+
+    /// Write a VTK frame of the particles (and of the gas, when there is one).
+    pub fn frame(&mut self, sim: &mut Simulation) -> Result<()> {
+        let name = format!("particles_{:08}.vtp", sim.step_count());
+        self.frames
+            .add(sim.time(), &name, &particles_vtp(&sim.snapshot()))
+            .with_context(|| format!("cannot write {name}"))?;
+        if let Some(gas) = sim.world.get_resource::<GasFields>() {
+            let name = format!("gas_{:08}.vti", sim.step_count());
+            self.gas_frames
+                .add(sim.time(), &name, &gas_vti(gas))
+                .with_context(|| format!("cannot write {name}"))?;
+        }
+        Ok(())
+    }
+
+    /// Close the samples and write the analyses made as the run sampled.
+    pub fn finish(self) -> Result<()> {
+        if let Some((_, writer)) = self.samples {
+            writer.finish()?;
+        }
+        if let Some(analysis) = &self.analysis {
+            analysis.write(&self.out.join(ANALYSIS_DIR), &run_name(&self.out))?;
+        }
+        Ok(())
+    }
+}
+
+/// The header of the sample file of the run of `plan` sampled at `sampling`.
+fn sample_header(plan: &RunPlan, sampling: SamplingPlan, particles: usize) -> SampleHeader {
+    let dt = plan.scenario.time_step;
+    SampleHeader {
+        particle_count: particles,
+        time_step: dt,
+        interval: sampling.every as f64 * dt,
+        start: sampling.first_step as f64 * dt,
+    }
+}
+
+fn log_line(sim: &mut Simulation) -> LogLine {
+    let energy = sim.energy();
+    let results = sim.world.resource::<ContactResults>();
+    let (contacts_particle, contacts_wall) = results.contact_count();
+    let max_overlap = results.max_overlap();
+    LogLine {
+        step: sim.step_count(),
+        time: sim.time(),
+        energy,
+        contacts_particle,
+        contacts_wall,
+        max_overlap_over_width: max_overlap / sim.plan.shape.width(),
+        neighbour_builds: sim.world.resource::<NeighbourList>().builds,
+        gas: sim
+            .world
+            .get_resource::<GasFields>()
+            .map(|gas| gas_balance(gas, sim.world.resource::<GasSettings>().density)),
+    }
+}
+
+/// Pressure drop from the inflow face to the outlet (see [`pressure_drop`]) and the gas mass flux
+/// in and out.
+fn gas_balance(gas: &GasFields, density: f64) -> GasLine {
+    GasLine {
+        pressure_drop: pressure_drop(gas),
+        mass_in: gas.mass_flux_through_layer(0, density),
+        mass_out: gas.mass_flux_through_layer(gas.grid.dims[2], density),
+        pressure_iterations: gas.last_solve.map_or(0, |r| r.iterations),
+    }
+}
