@@ -1,7 +1,9 @@
 //! `spheroflow bench`: DEM throughput (particle-steps per second) of a scenario's initial state,
-//! with the share of each phase of the step and the peak memory per particle.
+//! with the share of each phase of the step, the peak memory per particle, and what a run's
+//! upkeep costs beside the steps: writing a checkpoint and checking the stability guards.
 
 use crate::simulation::Simulation;
+use crate::stability::{GuardSpec, check_stability};
 use crate::validate::RunPlan;
 use anyhow::Result;
 use spheroflow_systems::contact::ContactResults;
@@ -33,6 +35,21 @@ pub struct BenchReport {
     pub kinetic_per_particle: (f64, f64),
     /// Peak resident memory of the process (bytes), where the system tells it.
     pub peak_memory: Option<u64>,
+    /// What a run's upkeep costs.
+    pub upkeep: Upkeep,
+}
+
+/// The cost of a run's upkeep on the benchmarked state, each a median of several tries.
+#[derive(Clone, Copy, Debug)]
+pub struct Upkeep {
+    /// Size of a checkpoint (bytes).
+    pub checkpoint_bytes: u64,
+    /// Wall time to capture, encode, write, flush and read back a checkpoint (s).
+    pub checkpoint_seconds: f64,
+    /// Wall time of one check of the stability guards (s).
+    pub guard_seconds: f64,
+    /// Wall time of one DEM step, from the median throughput (s).
+    pub step_seconds: f64,
 }
 
 impl BenchReport {
@@ -95,6 +112,20 @@ impl BenchReport {
             s,
             "kinetic energy       {:.3e} J per particle before, {:.3e} J after",
             self.kinetic_per_particle.0, self.kinetic_per_particle.1
+        );
+        let u = &self.upkeep;
+        let _ = writeln!(
+            s,
+            "checkpoint           {:.1} MiB, written and verified in {:.3} s (the time of {:.0} steps)",
+            u.checkpoint_bytes as f64 / 1048576.0,
+            u.checkpoint_seconds,
+            u.checkpoint_seconds / u.step_seconds
+        );
+        let _ = writeln!(
+            s,
+            "stability guards     {:.1} µs per check, {:.3} % of one step",
+            1e6 * u.guard_seconds,
+            100.0 * u.guard_seconds / u.step_seconds
         );
         if let Some(m) = self.peak_memory {
             let _ = writeln!(
@@ -182,6 +213,8 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
     }
     throughputs.sort_by(f64::total_cmp);
     let total: f64 = seconds.iter().sum();
+    let step_seconds = particles as f64 / throughputs[throughputs.len() / 2];
+    let upkeep = upkeep(&mut sim, step_seconds)?;
     Ok(BenchReport {
         particles,
         threads,
@@ -193,5 +226,36 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
         bed_height,
         kinetic_per_particle: (kinetic_before, sim.energy().kinetic() / particles as f64),
         peak_memory: peak_memory(),
+        upkeep,
+    })
+}
+
+/// Median of `tries` timings of `f`.
+fn median_seconds(tries: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
+    let mut times = Vec::with_capacity(tries);
+    for _ in 0..tries {
+        let start = Instant::now();
+        f()?;
+        times.push(start.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(times[tries / 2])
+}
+
+/// Time a checkpoint of `sim` (into a temporary folder) and a check of the default guards.
+fn upkeep(sim: &mut Simulation, step_seconds: f64) -> Result<Upkeep> {
+    let dir = std::env::temp_dir().join(format!("spheroflow-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let path = dir.join("bench.ckpt");
+    let checkpoint_seconds = median_seconds(3, || Ok(sim.checkpoint().write(&path)?))?;
+    let checkpoint_bytes = std::fs::metadata(&path)?.len();
+    std::fs::remove_dir_all(&dir)?;
+    let guards = GuardSpec::default();
+    let guard_seconds = median_seconds(5, || Ok(check_stability(sim, &guards)?))?;
+    Ok(Upkeep {
+        checkpoint_bytes,
+        checkpoint_seconds,
+        guard_seconds,
+        step_seconds,
     })
 }

@@ -21,7 +21,10 @@ use crate::atomic::write_atomic;
 use crate::error::{Problem, ScenarioError};
 use crate::key_settings::{KeySettings, resolved_text, set_keys};
 use crate::parse::read_scenario;
-use crate::run::{FINAL_CHECKPOINT, RunSummary, SCENARIO_FILE, run};
+use crate::run::{
+    CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, LAST_GOOD_CHECKPOINT, LAST_GOOD_FRAME, RunSummary, SCENARIO_FILE, run,
+};
+use crate::run_outputs::LOG_FILE;
 use crate::sample_file::SAMPLES_FILE;
 use crate::scenario::{CreationSpec, Scenario};
 use crate::validate::{RunPlan, validate};
@@ -429,11 +432,21 @@ fn status(folder: &Path, hash: u64, needs_checkpoint: bool) -> Status {
     }
 }
 
-/// Files a run writes into its folder (and `done.ron`); an interrupted run's folder holds only these.
+/// Files a run writes into its folder (and `done.ron`); an interrupted run's folder holds only these
+/// (and the folders of its analyses and kept checkpoints).
 fn written_by_a_run(name: &str) -> bool {
     matches!(
         name,
-        SCENARIO_FILE | "log.csv" | "particles.pvd" | "gas.pvd" | FINAL_CHECKPOINT | "failed.ckpt" | DONE_MARKER | SAMPLES_FILE
+        SCENARIO_FILE
+            | LOG_FILE
+            | "particles.pvd"
+            | "gas.pvd"
+            | FINAL_CHECKPOINT
+            | CHECKPOINT_FILE
+            | LAST_GOOD_CHECKPOINT
+            | LAST_GOOD_FRAME
+            | DONE_MARKER
+            | SAMPLES_FILE
     ) || (name.starts_with("particles_") && name.ends_with(".vtp"))
         || (name.starts_with("gas_") && name.ends_with(".vti"))
         || name.ends_with(".tmp")
@@ -447,15 +460,15 @@ fn clear_run_folder(folder: &Path) -> Result<()> {
         Err(e) => return Err(e).with_context(|| format!("cannot read {}", folder.display())),
     };
     let mut ours = Vec::new();
-    let mut analyses = None;
+    let mut folders = Vec::new();
     let mut foreign = Vec::new();
     for entry in entries {
         let entry = entry.with_context(|| format!("cannot read {}", folder.display()))?;
         let name = entry.file_name().to_string_lossy().into_owned();
         if entry.file_type().is_ok_and(|t| t.is_file()) && written_by_a_run(&name) {
             ours.push(entry.path());
-        } else if entry.file_type().is_ok_and(|t| t.is_dir()) && name == ANALYSIS_DIR {
-            analyses = Some(entry.path());
+        } else if entry.file_type().is_ok_and(|t| t.is_dir()) && (name == ANALYSIS_DIR || name == KEPT_CHECKPOINTS) {
+            folders.push(entry.path());
         } else {
             foreign.push(name);
         }
@@ -470,7 +483,7 @@ fn clear_run_folder(folder: &Path) -> Result<()> {
     for path in ours {
         std::fs::remove_file(&path).with_context(|| format!("cannot remove {}", path.display()))?;
     }
-    if let Some(dir) = analyses {
+    for dir in folders {
         std::fs::remove_dir_all(&dir).with_context(|| format!("cannot remove {}", dir.display()))?;
     }
     Ok(())

@@ -186,7 +186,10 @@ fn runs_killed_at_random_moments_resume_to_the_uninterrupted_run() {
         child.wait().unwrap();
         assert_whole(&out);
     }
-    assert!(kills >= 5, "only {kills} of the runs were still going when killed: the test kills too late");
+    assert!(
+        kills >= 5,
+        "only {kills} of the runs were still going when killed: the test kills too late"
+    );
     let resumed = run(&scenario, &["--resume", out.to_str().unwrap(), "--threads", "1"]);
     assert_eq!(hash_of(&resumed), expected, "the final state after {kills} kills");
     assert_same_outputs(&reference, &out);
@@ -199,7 +202,10 @@ fn a_run_continued_from_each_kept_checkpoint_ends_as_the_uninterrupted_run() {
     let (reference, expected) = reference(&scenario, &dir.path().join("reference"));
     let kept: Vec<u64> = (1..=5).map(|k| k * 500).collect();
     for step in &kept {
-        assert!(reference.join(KEPT_CHECKPOINTS).join(kept_checkpoint_name(*step)).is_file(), "no checkpoint of step {step}");
+        assert!(
+            reference.join(KEPT_CHECKPOINTS).join(kept_checkpoint_name(*step)).is_file(),
+            "no checkpoint of step {step}"
+        );
     }
     for step in kept {
         // The reference folder as it stands, continued from the checkpoint of `step`: what was
@@ -304,7 +310,10 @@ fn resume_refuses_another_scenario_and_a_corrupted_checkpoint() {
     let refused = run(&other, &["--resume", out.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&refused.stderr);
     assert!(!refused.status.success());
-    assert!(stderr.contains("gas.inflow_velocity") && stderr.contains("not the scenario of the run"), "{stderr}");
+    assert!(
+        stderr.contains("gas.inflow_velocity") && stderr.contains("not the scenario of the run"),
+        "{stderr}"
+    );
 
     let mut bytes = std::fs::read(out.join(FINAL_CHECKPOINT)).unwrap();
     let middle = bytes.len() / 2;
