@@ -44,8 +44,10 @@ pub const GUARD_INTERVAL_WITHOUT_GAS: u64 = 10;
 /// How a run went.
 #[derive(Clone, Debug)]
 pub struct RunSummary {
-    /// Steps taken.
+    /// Steps taken by this invocation.
     pub steps: u64,
+    /// Step reached: the steps of the whole run, over every invocation that continued it.
+    pub last_step: u64,
     /// Simulated time reached (s).
     pub time: f64,
     /// Wall time (s).
@@ -296,6 +298,7 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
     }
     Ok(RunSummary {
         steps: taken,
+        last_step: sim.step_count(),
         time: sim.time(),
         wall_seconds,
         throughput: (taken * n) as f64 / wall_seconds,

@@ -21,8 +21,10 @@ use crate::atomic::write_atomic;
 use crate::error::{Problem, ScenarioError};
 use crate::key_settings::{KeySettings, resolved_text, set_keys};
 use crate::parse::read_scenario;
+use crate::resume::resume_point;
 use crate::run::{
-    CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, LAST_GOOD_CHECKPOINT, LAST_GOOD_FRAME, RunSummary, SCENARIO_FILE, run,
+    CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, LAST_GOOD_CHECKPOINT, LAST_GOOD_FRAME, RunOptions, RunSummary, SCENARIO_FILE,
+    Start, run_with,
 };
 use crate::run_outputs::LOG_FILE;
 use crate::sample_file::SAMPLES_FILE;
@@ -160,11 +162,11 @@ pub struct DoneMarker {
     pub scenario_hash: u64,
     /// State hash of the bed the case started from (`None` for the bed).
     pub bed_state_hash: Option<u64>,
-    /// Steps taken.
+    /// Steps of the run (over all the invocations that made it).
     pub steps: u64,
     /// Simulated time of the run (s): steps × time step.
     pub simulated_seconds: f64,
-    /// Wall time of the run (s).
+    /// Wall time of the invocation that finished the run (s).
     pub wall_seconds: f64,
     /// Particle-steps per second of wall time.
     pub throughput: f64,
@@ -493,8 +495,8 @@ fn marker_of(summary: &RunSummary, plan_time_step: f64, scenario_hash: u64, bed_
     DoneMarker {
         scenario_hash,
         bed_state_hash,
-        steps: summary.steps,
-        simulated_seconds: summary.steps as f64 * plan_time_step,
+        steps: summary.last_step,
+        simulated_seconds: summary.last_step as f64 * plan_time_step,
         wall_seconds: summary.wall_seconds,
         throughput: summary.throughput,
         state_hash: summary.state_hash,
@@ -502,11 +504,24 @@ fn marker_of(summary: &RunSummary, plan_time_step: f64, scenario_hash: u64, bed_
     }
 }
 
-/// Clear `folder`, run `plan` into it and write its marker.
+/// Run `plan` into `folder` and write its marker: continued from the folder's checkpoint when
+/// an interrupted run of the same scenario left one (see [`resume_point`]), else afresh in the
+/// cleared folder.
 fn run_into(plan: RunPlan, folder: &Path, threads: usize, progress: bool, hash: u64, bed_state_hash: Option<u64>) -> Result<DoneMarker> {
-    clear_run_folder(folder)?;
+    let start = match resume_point(&plan, folder) {
+        Ok((_, start @ Start::Resume { .. })) => start,
+        _ => {
+            clear_run_folder(folder)?;
+            Start::Fresh
+        }
+    };
     let dt = plan.scenario.time_step;
-    let summary = run(plan, folder, threads, progress)?;
+    let options = RunOptions {
+        threads,
+        progress,
+        stop: None,
+    };
+    let summary = run_with(plan, folder, &options, start)?;
     let marker = marker_of(&summary, dt, hash, bed_state_hash);
     let text = ron::ser::to_string_pretty(&marker, ron::ser::PrettyConfig::default()).context("cannot encode the marker")?;
     let path = folder.join(DONE_MARKER);

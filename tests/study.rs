@@ -189,8 +189,9 @@ fn tiny_study_runs_the_seven_force_cases_end_to_end() {
 }
 
 /// Resume: a second invocation runs nothing and rewrites no marker; with one case's marker
-/// deleted (an interrupted case) only that case runs again, from the bed, to the same state, and
-/// not while its folder holds a file no run writes (that case fails, the others are skipped).
+/// deleted (an interrupted case) only that case runs again: from its checkpoint when it left one,
+/// else from the bed, to the same state, and not while its folder holds a file no run writes
+/// (that case fails, the others are skipped).
 /// A case added to the study runs alone; a case whose keys changed since its run is refused
 /// before anything runs.
 #[test]
@@ -220,13 +221,23 @@ fn resume_skips_finished_runs_and_reruns_only_an_interrupted_case() {
 
     let interrupted = out.join("L_Zast");
     let old = marker(&interrupted);
+    // Killed after its last checkpoint (here the final one) but before its marker: continued
+    // from the checkpoint, to the same state and step count.
     std::fs::remove_file(interrupted.join("done.ron")).unwrap();
+    let continued = study(&file, &out, &[]);
+    assert_success(&continued);
+    assert!(stdout(&continued).contains("L_Zast: ran"), "{}", stdout(&continued));
+    let again = marker(&interrupted);
+    assert_eq!((again.state_hash, again.steps), (old.state_hash, old.steps));
+    // Killed before any checkpoint: cleared and run again, unless it holds a file no run writes.
+    std::fs::remove_file(interrupted.join("done.ron")).unwrap();
+    std::fs::remove_file(interrupted.join("final.ckpt")).unwrap();
     std::fs::write(interrupted.join("notes.txt"), "mine").unwrap();
     let refused = study(&file, &out, &[]);
     assert!(!refused.status.success());
     assert!(stderr(&refused).contains("notes.txt"), "{}", stderr(&refused));
     assert!(stdout(&refused).contains("L_Zast: FAILED") && stdout(&refused).contains("Drag: skipped"));
-    assert!(interrupted.join("notes.txt").is_file() && interrupted.join("final.ckpt").is_file());
+    assert!(interrupted.join("notes.txt").is_file() && interrupted.join("log.csv").is_file());
     std::fs::remove_file(interrupted.join("notes.txt")).unwrap();
     let resumed = study(&file, &out, &[]);
     assert_success(&resumed);
