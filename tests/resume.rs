@@ -160,11 +160,11 @@ fn delays(count: usize, lo: u64, hi: u64) -> Vec<u64> {
 #[test]
 fn runs_killed_at_random_moments_resume_to_the_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();
-    let scenario = write_scenario(dir.path(), &scenario(0.15, 0.002, false));
+    let scenario = write_scenario(dir.path(), &scenario(0.3, 0.002, false));
     let (reference, expected) = reference(&scenario, &dir.path().join("reference"));
     let out = dir.path().join("killed").join("run");
     let mut kills = 0;
-    for (attempt, delay) in delays(10, 150, 500).into_iter().enumerate() {
+    for (attempt, delay) in delays(12, 150, 500).into_iter().enumerate() {
         let mut command = binary();
         command.arg("run").arg(&scenario);
         if attempt == 0 {
@@ -179,16 +179,20 @@ fn runs_killed_at_random_moments_resume_to_the_uninterrupted_run() {
             .spawn()
             .unwrap();
         std::thread::sleep(Duration::from_millis(delay));
-        if child.try_wait().unwrap().is_none() {
+        let finished = child.try_wait().unwrap().is_some();
+        if !finished {
             child.kill().unwrap();
             kills += 1;
         }
         child.wait().unwrap();
         assert_whole(&out);
+        if finished {
+            break;
+        }
     }
     assert!(
-        kills >= 5,
-        "only {kills} of the runs were still going when killed: the test kills too late"
+        kills >= 6,
+        "only {kills} runs were still going when killed: the test kills too late"
     );
     let resumed = run(&scenario, &["--resume", out.to_str().unwrap(), "--threads", "1"]);
     assert_eq!(hash_of(&resumed), expected, "the final state after {kills} kills");
