@@ -662,6 +662,61 @@ mod tests {
         }
     }
 
+    /// A list saved by `state` and restored into fresh arrays and a fresh list is the same list:
+    /// the same pairs and histories in the same order, the same offsets, the same order and
+    /// ranks, the same build count, and the same rebuild decision for a move; a state that does
+    /// not fit the particle count is refused and changes nothing.
+    #[test]
+    fn state_restores_the_list_exactly() {
+        let mut a = arrays(vec![
+            rod(DVec3::new(0.05, 0.05, 0.05), DVec3::Y),
+            rod(DVec3::new(0.0529, 0.05, 0.05), DVec3::Y),
+            rod(DVec3::new(0.0471, 0.05, 0.05), DVec3::Y),
+            rod(DVec3::new(0.05, 0.05, 0.0012), DVec3::X),
+        ]);
+        let mut list = NeighbourList::new(5e-4);
+        list.rebuild(&mut a, &domain());
+        for (k, h) in list.pair_history.iter_mut().enumerate() {
+            h.tangential = DVec3::new(k as f64 + 1.0, -2.0, 0.5);
+        }
+        list.wall_history[0][1].rolling = DVec3::new(0.0, 3.0, 0.0);
+        let state = list.state(&a);
+
+        let mut b = arrays(a.geometry.clone());
+        let mut restored = NeighbourList::new(5e-4);
+        assert!(
+            restored.restore_state(&mut b, 3, state.clone()).is_err(),
+            "three particles cannot hold four"
+        );
+        assert_eq!(restored.builds, 0);
+        restored.restore_state(&mut b, 4, state).unwrap();
+        assert_eq!((&restored.pairs, &restored.pair_history), (&list.pairs, &list.pair_history));
+        assert_eq!(
+            (&restored.wall_pairs, &restored.wall_history),
+            (&list.wall_pairs, &list.wall_history)
+        );
+        assert_eq!(
+            (&restored.first_offsets, &restored.second_offsets),
+            (&list.first_offsets, &list.second_offsets)
+        );
+        assert_eq!(
+            (&restored.second_pairs, &restored.wall_offsets),
+            (&list.second_pairs, &list.wall_offsets)
+        );
+        assert_eq!((&b.order, &b.rank, restored.builds), (&a.order, &a.rank, list.builds));
+        for shift in [1e-4, 3e-4] {
+            let moved: Vec<ParticleGeometry> = a
+                .geometry
+                .iter()
+                .map(|g| ParticleGeometry {
+                    position: g.position + DVec3::new(shift, 0.0, 0.0),
+                    ..*g
+                })
+                .collect();
+            assert_eq!(restored.needs_rebuild(&moved), list.needs_rebuild(&moved), "shift {shift}");
+        }
+    }
+
     /// The rebuild criterion: a translation below skin/2 keeps the list; a rotation that sweeps a
     /// rod's end by more than skin/2 while its centre stays put triggers a rebuild.
     #[test]
