@@ -8,8 +8,9 @@
 //!   the field is told by position only (not for errors that already name the field: unknown,
 //!   missing or duplicate fields); refused values carry the dotted field (`particles.density`),
 //!   the value and the limit;
-//! - the binary: `spheroflow check FILE` exits non-zero, prints the expected text on stderr, each
-//!   OS reason exactly once, and does not panic.
+//! - the binary: `spheroflow check FILE` and `spheroflow run FILE --out DIR` exit non-zero, print
+//!   the expected text on stderr, each OS reason exactly once, and do not panic; `run` leaves no
+//!   partial output (DIR does not exist afterwards).
 //!
 //! A checkpoint the particles are created from is read and checked by `validate` itself: a
 //! missing, garbage, truncated or mismatched checkpoint is a refused `particles.creation.path`
@@ -20,7 +21,7 @@
 //! misleading message): they state the behaviour the program should have and pass once it does.
 
 use glam::DVec3;
-use spheroflow::checkpoint::Checkpoint;
+use spheroflow::checkpoint::{Checkpoint, FORMAT_VERSION};
 use spheroflow::error::ScenarioError;
 use spheroflow::parse::read_scenario;
 use spheroflow::simulation::Simulation;
@@ -258,11 +259,21 @@ fn check_library_at(path: &Path, expect: &Expect) {
     }
 }
 
-/// Binary layer: `spheroflow check tests/bad_input/<name>` refuses with the expected text on
-/// stderr.
+/// Binary layer: `spheroflow check tests/bad_input/<name>` and `spheroflow run` refuse with the
+/// expected text on stderr, and `run` leaves no output folder behind.
 fn check_binary(name: &str, expect: &Expect) {
     let path = case_file(name);
     assert_refusal_printed(&check_cmd(&path), &path, expect);
+    assert_run_refuses(&path, expect);
+}
+
+/// `spheroflow run` on `path` into a fresh folder refuses with the expected text and leaves no
+/// partial output: the folder it was given does not exist afterwards.
+fn assert_run_refuses(path: &Path, expect: &Expect) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    assert_refusal_printed(&run_cmd(path, &out), path, expect);
+    assert!(!out.exists(), "run wrote {} for the refused {}", out.display(), path.display());
 }
 
 /// `out`, of `spheroflow check` or `run` on `path`, is a refusal with the expected text.
@@ -610,6 +621,20 @@ bad_input! {
     sampling_start_after_end => Expect::Invalid(&[refused("output.sampling.start", "0.002", &["must be before end_time (0.001 s)"])]);
     /// Sampling from the end of the run itself.
     sampling_start_at_end => Expect::Invalid(&[refused("output.sampling.start", "0.001", &["must be before end_time (0.001 s)"])]);
+    /// `density: 0.0`.
+    zero_density => Expect::Invalid(&[refused("particles.density", "0", &["must be a finite number > 0"])]);
+    /// Gas cells of 0.025 m in a box 0.06 m wide: 2.4 cells across.
+    gas_cell_size_not_dividing_box => Expect::Invalid(&[refused(
+        "gas.cell_size",
+        "0.025",
+        &["must divide the box [0.06, 0.06, 0.4] m in every direction"],
+    )]);
+    /// Gas cells of 0.01 m (6 × 6 × 40, dividing the box) for rods 12 mm long.
+    gas_cell_smaller_than_particle => Expect::Invalid(&[refused(
+        "gas.cell_size",
+        "0.01",
+        &["cells smaller than the particle length (0.012 m)"],
+    )]);
 }
 
 bad_input! {
@@ -689,12 +714,14 @@ impl CheckpointCase {
         std::fs::read(&path).unwrap()
     }
 
-    /// `validate` and `spheroflow check` refuse exactly one value, `particles.creation.path =
-    /// <value>`, with a reason holding every `says`.
+    /// `validate`, `spheroflow check` and `spheroflow run` refuse exactly one value,
+    /// `particles.creation.path = <value>`, with a reason holding every `says`, and `run`
+    /// leaves no output.
     fn check(&self, value: &str, says: &[&str]) {
         let expect = Expect::Invalid(&[refused("particles.creation.path", value, says)]);
         check_library_at(&self.scenario, &expect);
         assert_refusal_printed(&check_cmd(&self.scenario), &self.scenario, &expect);
+        assert_run_refuses(&self.scenario, &expect);
     }
 
     /// `spheroflow run` into a folder of the case.
@@ -793,7 +820,7 @@ mod checkpoint_truncated {
         let case = CheckpointCase::new("checkpoint_truncated", "truncated.ckpt");
         let bytes = CheckpointCase::real_checkpoint();
         std::fs::write(&case.checkpoint, &bytes[..bytes.len() - 100]).unwrap();
-        let payload = bytes.len() - 24;
+        let payload = bytes.len() - CHECKPOINT_HEADER;
         case.check(
             "truncated.ckpt",
             &[&format!(
@@ -827,6 +854,59 @@ mod checkpoint_other_shape {
         case.check(
             "written.ckpt",
             &[&format!("its particles are {}, the scenario's are {}", shape(0.012), shape(0.009))],
+        );
+    }
+}
+
+/// Bytes of the checkpoint header: magic (8), format version (u32), payload length (u64), CRC-32
+/// (u32). Only this layout is relied on here, not the payload's.
+const CHECKPOINT_HEADER: usize = 8 + 4 + 8 + 4;
+
+mod checkpoint_other_version {
+    use super::*;
+
+    /// The right magic bytes, then format version 999 and junk: refused by its version, which the
+    /// message names with the one this build reads.
+    #[test]
+    fn validate_and_check_refuse() {
+        let case = CheckpointCase::new("checkpoint_other_version", "other_version.ckpt");
+        let mut bytes = b"SPHFCKPT".to_vec();
+        bytes.extend_from_slice(&999u32.to_le_bytes());
+        bytes.extend((0..200u32).map(|k| (k * 37 % 251) as u8));
+        std::fs::write(&case.checkpoint, bytes).unwrap();
+        case.check(
+            "other_version.ckpt",
+            &[&format!(
+                "checkpoint {}: format version 999, this build reads version {FORMAT_VERSION}",
+                case.checkpoint.display()
+            )],
+        );
+    }
+}
+
+mod checkpoint_corrupted {
+    use super::*;
+
+    /// A real checkpoint with one payload byte flipped, its header (and so its length) intact:
+    /// the CRC catches it.
+    #[test]
+    fn validate_and_check_refuse() {
+        let case = CheckpointCase::new("checkpoint_corrupted", "corrupted.ckpt");
+        let mut bytes = CheckpointCase::real_checkpoint();
+        let payload = bytes.len() - CHECKPOINT_HEADER;
+        assert_eq!(
+            u64::from_le_bytes(bytes[12..20].try_into().unwrap()),
+            payload as u64,
+            "the header's length is the payload's"
+        );
+        bytes[CHECKPOINT_HEADER + payload / 2] ^= 0x10;
+        std::fs::write(&case.checkpoint, bytes).unwrap();
+        case.check(
+            "corrupted.ckpt",
+            &[&format!(
+                "checkpoint {}: checksum mismatch: the file is corrupted",
+                case.checkpoint.display()
+            )],
         );
     }
 }
