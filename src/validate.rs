@@ -28,6 +28,29 @@ pub const MIN_STEPS_PER_COLLISION: f64 = 10.0;
 /// the walls exclude more; beyond 0.25 it is no longer worth trying.
 pub const MAX_INSERTION_FRACTION: f64 = 0.25;
 
+/// Most DEM steps a run may take: 2⁵³, beyond which a step count is no longer exact as an `f64`
+/// and the simulated time `step × time_step` skips steps.
+pub const MAX_STEPS: f64 = 9_007_199_254_740_992.0;
+
+/// Most particles a scenario may create at random: over 300 times the paper's bed (30 000 rods),
+/// gigabytes of particle state, neighbour lists and contact histories; beyond it a count is a
+/// slip of the keyboard, not a run.
+pub const MAX_PARTICLES: usize = 10_000_000;
+
+/// Most gas cells: 1500 times the paper's reactor (10 × 10 × 66 cells). The gas keeps tens of
+/// `f64` arrays of one value per cell (fields, their old values, the solvers' scratch), gigabytes
+/// at this size.
+pub const MAX_GAS_CELLS: f64 = 1.0e7;
+
+/// Longest box edge in particle lengths. Random insertion bins centres in cells one particle
+/// length wide, indexed by 32-bit integers; a million of them keeps those indices far from
+/// overflow (the paper's reactor is 83 lengths tall).
+pub const MAX_BOX_LENGTHS: f64 = 1.0e6;
+
+/// Most satellite points per particle for the void fraction: a hundred times the default; the
+/// points are mapped to the cells for every particle at every coupling step.
+pub const MAX_SATELLITE_POINTS: usize = 10_000;
+
 /// A scenario with its derived numbers, ready to build a world from.
 #[derive(Clone, Debug)]
 pub struct RunPlan {
@@ -232,16 +255,38 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
             format!("the box must be at least one particle diameter ({diameter} m) in every direction"),
         );
     }
+    if size_ok && shape_ok && scenario.domain.size.max_element() > MAX_BOX_LENGTHS * length {
+        checks.refuse(
+            "domain.size",
+            scenario.domain.size,
+            format!(
+                "the box may be at most {MAX_BOX_LENGTHS:e} particle lengths ({} m) along every edge",
+                MAX_BOX_LENGTHS * length
+            ),
+        );
+    }
 
     checks.contact("contact", &scenario.contact);
     checks.contact("wall_contact", &scenario.wall_contact);
     let dt_ok = checks.positive("time_step", scenario.time_step);
-    if checks.positive("end_time", scenario.end_time) && dt_ok && scenario.end_time < scenario.time_step {
-        checks.refuse(
-            "end_time",
-            scenario.end_time,
-            format!("shorter than one time step ({} s)", scenario.time_step),
-        );
+    if checks.positive("end_time", scenario.end_time) && dt_ok {
+        let steps = scenario.end_time / scenario.time_step;
+        if scenario.end_time < scenario.time_step {
+            checks.refuse(
+                "end_time",
+                scenario.end_time,
+                format!("shorter than one time step ({} s)", scenario.time_step),
+            );
+        } else if steps > MAX_STEPS {
+            checks.refuse(
+                "end_time",
+                scenario.end_time,
+                format!(
+                    "is {steps:e} time steps of {} s; at most 2^53 ({MAX_STEPS:e}) are allowed, beyond which the step count is not exact",
+                    scenario.time_step
+                ),
+            );
+        }
     }
     if checks.positive("neighbour_skin", scenario.neighbour_skin) && shape_ok && scenario.neighbour_skin > diameter {
         checks.refuse(
@@ -266,6 +311,24 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
         .and_then(|s| check_sampling(&mut checks, &s, &scenario, dt_ok));
 
     let mass = shape.mass_properties(scenario.particles.density);
+    let mass_ok = shape_ok
+        && density_ok
+        && {
+            let ok = [mass.mass, mass.axial, mass.transverse]
+                .iter()
+                .all(|&v| v.is_finite() && v > 0.0 && (1.0 / v).is_finite());
+            if !ok {
+                checks.refuse(
+                "particles.density",
+                scenario.particles.density,
+                format!(
+                    "with particles {length:e} m long and {diameter:e} m wide gives a mass of {:e} kg and moments of inertia {:e} and {:e} kg m²: each must be a finite number > 0 with a finite inverse",
+                    mass.mass, mass.axial, mass.transverse
+                ),
+            );
+            }
+            ok
+        };
     let domain = Domain {
         min: DVec3::ZERO,
         max: scenario.domain.size,
@@ -275,7 +338,7 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
         wall: law(&scenario.wall_contact, &scenario),
     };
     let stiffness_ok = checks.0.iter().all(|p| !p.field.ends_with("stiffness"));
-    if shape_ok && density_ok && dt_ok && stiffness_ok {
+    if mass_ok && dt_ok && stiffness_ok {
         let tc = laws
             .particle
             .collision_time(0.5 * mass.mass)
@@ -382,6 +445,17 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
                 ),
             );
         }
+        let cells = rounded.max(DVec3::ONE).element_product();
+        if cells > MAX_GAS_CELLS {
+            checks.refuse(
+                "gas.cell_size",
+                g.cell_size,
+                format!(
+                    "gives {} × {} × {} = {cells:e} gas cells; at most {MAX_GAS_CELLS:e} are allowed: use larger cells or a smaller box",
+                    rounded.x, rounded.y, rounded.z
+                ),
+            );
+        }
     }
     if !(g.inflow_velocity.is_finite() && g.inflow_velocity >= 0.0) {
         checks.refuse("gas.inflow_velocity", g.inflow_velocity, "must be a finite number ≥ 0");
@@ -395,9 +469,13 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
         checks.refuse("gas.pressure_tolerance", g.pressure_tolerance, "must lie in (0, 1)");
     }
     if let VoidFractionMethod::SatellitePoints { points } = g.void_fraction
-        && points == 0
+        && !(1..=MAX_SATELLITE_POINTS).contains(&points)
     {
-        checks.refuse("gas.void_fraction.points", points, "must be at least 1");
+        checks.refuse(
+            "gas.void_fraction.points",
+            points,
+            format!("must be at least 1 and at most {MAX_SATELLITE_POINTS}"),
+        );
     }
     let ke = &g.k_epsilon;
     for (field, value) in [
@@ -509,6 +587,14 @@ fn check_creation(checks: &mut Checks, scenario: &Scenario, shape: &Shape, domai
         CreationSpec::RandomInsertion { count, region, .. } => {
             if *count == 0 {
                 checks.refuse("particles.creation.count", count, "must be at least 1");
+            }
+            if *count > MAX_PARTICLES {
+                checks.refuse(
+                    "particles.creation.count",
+                    count,
+                    format!("at most {MAX_PARTICLES} particles can be created"),
+                );
+                return None;
             }
             let region = region.map(|r| (r.min, r.max)).unwrap_or((domain.min, domain.max));
             let shown = format!("{} .. {}", region.0, region.1);

@@ -635,6 +635,45 @@ bad_input! {
         "0.01",
         &["cells smaller than the particle length (0.012 m)"],
     )]);
+    /// 12 mm cells in a 12 m cube: a billion gas cells, which would be allocated at the start of
+    /// the run.
+    too_many_gas_cells => Expect::Invalid(&[refused(
+        "gas.cell_size",
+        "0.012",
+        &["gives 1000 × 1000 × 1000 = 1e9 gas cells", "at most 1e7 are allowed"],
+    )]);
+    /// A billion satellite points per particle, each particle's points allocated at the start.
+    too_many_satellite_points => Expect::Invalid(&[refused(
+        "gas.void_fraction.points",
+        "1000000000",
+        &["must be at least 1 and at most 10000"],
+    )]);
+    /// A box 100 km on each edge: over eight million rod lengths.
+    box_too_large => Expect::Invalid(&[refused(
+        "domain.size",
+        "[100000, 100000, 100000]",
+        &["the box may be at most 1e6 particle lengths (12000 m) along every edge"],
+    )]);
+    /// Rods 1e200 m long and wide, in a box big enough for them: their mass overflows to
+    /// infinity (and to NaN in the sum of its parts): no force could move them.
+    particle_mass_infinite => Expect::Invalid(&[refused(
+        "particles.density",
+        "1395",
+        &["with particles 1e200 m long and 1e200 m wide gives a mass of NaN kg", "must be a finite number > 0 with a finite inverse"],
+    )]);
+    /// `end_time: 1.0e12` with steps of 1e-5 s: 1e17 steps, past the 2⁵³ a step count is exact to.
+    end_time_too_many_steps => Expect::Invalid(&[refused(
+        "end_time",
+        "1000000000000",
+        &["time steps of 0.00001 s", "at most 2^53 (9.007199254740992e15) are allowed"],
+    )]);
+    /// 10¹¹ rods in a 100 m cube: under 1 % solids, so they would fit, but their state alone is
+    /// terabytes.
+    count_above_limit => Expect::Invalid(&[refused(
+        "particles.creation.count",
+        "100000000000",
+        &["at most 10000000 particles can be created"],
+    )]);
 }
 
 bad_input! {
