@@ -406,6 +406,16 @@ fn bad_study_files_are_refused_before_anything_is_written() {
             vec!["it lists no cases"],
         ),
         (
+            "unknown case field",
+            format!(r#"Study(bed: {bed}, base: {base}, cases: [Case(name: "Bad", sets: {{"end_time": "0.1"}})])"#),
+            vec!["study.ron:1:", "Unexpected field named `sets` in `Case`", "`set`"],
+        ),
+        (
+            "missing bed",
+            format!(r#"Study(bed: "no_such_bed.ron", base: {base}, cases: [Case(name: "Drag")])"#),
+            vec!["bed scenario", "cannot read", "no_such_bed.ron"],
+        ),
+        (
             "missing base",
             format!(r#"Study(bed: {bed}, base: "no_such_base.ron", cases: [Case(name: "Drag")])"#),
             vec!["base scenario", "cannot read", "no_such_base.ron"],
