@@ -1,6 +1,6 @@
-//! Bounded fuzzing of the input path: mutated scenario text, mutated study files and hostile
-//! `--set` keys must each be accepted or refused with a message, never panic; loading a study,
-//! refused or not, writes nothing.
+//! Bounded fuzzing of the input path: mutated scenario text, mutated checkpoints, mutated study
+//! files and hostile `--set` keys must each be accepted or refused with a message, never panic;
+//! loading a study, refused or not, writes nothing.
 //!
 //! Each case starts from a valid input (the bad-input control, the README's settling scenario, a
 //! gas scenario with every gas key, explicit particles, the mini study) and applies one to three
@@ -10,16 +10,18 @@
 //! only replace numbers, so that most of them still parse and reach `validate`. The mutant is
 //! written to a file and read as `spheroflow check` and `run` read it:
 //! - an error names the file, and a refusal lists at least one value with a reason;
+//! - a checkpoint's payload is mutated behind a header made to match it (length and CRC), so
+//!   that the decoder and the checks of `validate` see hostile particles and histories;
 //! - a scenario that validates is built (`Simulation::new`, which inserts the particles) and
 //!   stepped twice, when it is small enough to do so quickly (at most [`MAX_STEPPED_PARTICLES`]
 //!   particles and [`MAX_STEPPED_GAS_CELLS`] gas cells: a larger grid with a hostile pressure
 //!   tolerance takes seconds per step): whatever `validate` lets through must run without a panic.
 //!
 //! The bound: the RNG is proptest's ChaCha with a fixed seed and no failure persistence, so CI
-//! runs the same cases every time and a failure reproduces. 4 000 scenario mutants, 600 study
-//! mutants and 3 000 key settings take about 20 s in the test profile (opt-level 3) on two shared
-//! cores, building and stepping the valid mutants being most of it; that leaves room under a
-//! minute on a slower CI machine. Shrinking is capped (500 iterations, 30 s) so that a failure is
+//! runs the same cases every time and a failure reproduces. 4 000 scenario mutants, 1 000
+//! checkpoint mutants, 600 study mutants and 3 000 key settings take about 20 s in the test
+//! profile (opt-level 3) on two shared cores, building and stepping the valid mutants being most
+//! of it; that leaves room under a minute on a slower CI machine. Shrinking is capped (500 iterations, 30 s) so that a failure is
 //! reported in bounded time as well.
 
 use proptest::prelude::*;
@@ -33,6 +35,7 @@ use spheroflow::simulation::Simulation;
 use spheroflow::study::Study;
 use spheroflow::validate::{RunPlan, validate};
 use std::path::{Path, PathBuf};
+use std::sync::LazyLock;
 
 /// Most particles a valid mutant may have to be built and stepped.
 const MAX_STEPPED_PARTICLES: usize = 5_000;
@@ -501,6 +504,7 @@ fn build_and_step(plan: RunPlan) {
         return;
     }
     if let Ok(mut sim) = Simulation::new(plan, 1) {
+        assert!(spheroflow::check::report(&sim).contains("steps"), "the check report is empty");
         sim.step();
         sim.step();
         assert_eq!(sim.step_count(), 2);
@@ -651,6 +655,115 @@ proptest! {
     fn mutated_scenarios_do_not_panic((seed, mutations) in scenario_case()) {
         let dir = tempfile::tempdir().unwrap();
         exercise_scenario(dir.path(), &mutant(SCENARIO_SEEDS[seed], &mutations));
+    }
+}
+
+/// Bytes of the checkpoint header: magic (8), format version (u32), payload length (u64), CRC-32
+/// (u32). Only this layout is relied on, not the payload's, which others change.
+const CHECKPOINT_HEADER: usize = 8 + 4 + 8 + 4;
+
+/// The control scenario started from the checkpoint `bed.ckpt` next to it.
+static CHECKPOINT_SCENARIO: LazyLock<String> =
+    LazyLock::new(|| SCENARIO_SEEDS[0].replacen("RandomInsertion(count: 100, seed: 1)", "Checkpoint(path: \"bed.ckpt\")", 1));
+
+/// A real checkpoint: 60 of the control's rods inserted in a layer 15 mm thick and stepped
+/// 0.05 s, until they lie on the floor and on each other, so that it holds contact histories.
+static CHECKPOINT: LazyLock<Vec<u8>> = LazyLock::new(|| {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("control.ron");
+    std::fs::write(
+        &path,
+        SCENARIO_SEEDS[0]
+            .replace("(0.06, 0.06, 0.40)", "(0.06, 0.06, 0.015)")
+            .replace("count: 100", "count: 60"),
+    )
+    .unwrap();
+    let plan = read_scenario(&path)
+        .and_then(|s| validate(s, &path))
+        .expect("the checkpoint's scenario is valid");
+    let mut sim = Simulation::new(plan, 1).expect("the checkpoint's world is built");
+    for _ in 0..5000 {
+        sim.step();
+    }
+    let file = dir.path().join("bed.ckpt");
+    sim.checkpoint().write(&file).expect("the checkpoint is written");
+    std::fs::read(file).unwrap()
+});
+
+/// `payload` behind a header that matches it (length and CRC), so that the decoder and the
+/// checks after it see the mutated bytes instead of a checksum mismatch.
+fn with_header(payload: &[u8]) -> Vec<u8> {
+    let mut bytes = CHECKPOINT[..12].to_vec();
+    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+    bytes.extend_from_slice(payload);
+    bytes
+}
+
+/// One change to a checkpoint's payload.
+#[derive(Clone, Debug)]
+enum PayloadMutation {
+    /// Set one byte.
+    Set(Index, u8),
+    /// Remove up to `len` bytes from a place.
+    Delete(Index, usize),
+    /// Insert bytes at a place.
+    Insert(Index, Vec<u8>),
+}
+
+fn payload_mutation() -> impl Strategy<Value = PayloadMutation> {
+    prop_oneof![
+        4 => (any::<Index>(), any::<u8>()).prop_map(|(at, b)| PayloadMutation::Set(at, b)),
+        1 => (any::<Index>(), 1..16usize).prop_map(|(at, len)| PayloadMutation::Delete(at, len)),
+        1 => (any::<Index>(), proptest::collection::vec(any::<u8>(), 1..16)).prop_map(|(at, b)| PayloadMutation::Insert(at, b)),
+    ]
+}
+
+/// The seeds are valid: the checkpoint scenario with the real checkpoint runs, and the checkpoint
+/// holds contact histories for the mutants to corrupt.
+#[test]
+fn the_checkpoint_seed_is_valid() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("bed.ckpt"), &*CHECKPOINT).unwrap();
+    let path = dir.path().join("from_checkpoint.ron");
+    let plan = parse_scenario(&CHECKPOINT_SCENARIO, &path)
+        .and_then(|s| validate(s, &path))
+        .unwrap_or_else(|e| panic!("the checkpoint seed is refused: {e}"));
+    let checkpoint = plan.checkpoint.as_ref().expect("the plan holds the checkpoint");
+    assert_eq!(checkpoint.particles.len(), 60);
+    assert!(
+        !checkpoint.pair_history.is_empty() && !checkpoint.wall_history.is_empty(),
+        "no contact histories"
+    );
+}
+
+proptest! {
+    #![proptest_config(config(1000))]
+
+    /// A checkpoint whose payload is mutated behind a valid header (length and CRC recomputed) is
+    /// decoded or refused, and one accepted starts a run of two steps, without a panic.
+    #[test]
+    fn mutated_checkpoints_do_not_panic(mutations in proptest::collection::vec(payload_mutation(), 1..=3)) {
+        let mut payload = CHECKPOINT[CHECKPOINT_HEADER..].to_vec();
+        for m in &mutations {
+            match m {
+                PayloadMutation::Set(at, b) => {
+                    let k = at.index(payload.len());
+                    payload[k] = *b;
+                }
+                PayloadMutation::Delete(at, len) => {
+                    let k = at.index(payload.len());
+                    payload.drain(k..(k + len).min(payload.len()));
+                }
+                PayloadMutation::Insert(at, bytes) => {
+                    let k = at.index(payload.len() + 1);
+                    payload.splice(k..k, bytes.iter().copied());
+                }
+            }
+        }
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("bed.ckpt"), with_header(&payload)).unwrap();
+        exercise_scenario(dir.path(), CHECKPOINT_SCENARIO.as_bytes());
     }
 }
 
