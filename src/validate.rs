@@ -47,6 +47,10 @@ pub const MAX_GAS_CELLS: f64 = 1.0e7;
 /// overflow (the paper's reactor is 83 lengths tall).
 pub const MAX_BOX_LENGTHS: f64 = 1.0e6;
 
+/// Most particles a scenario may list by hand: every pair of them is checked for overlap, 5 × 10⁷
+/// pairs at this size (about a second); more belong in a random insertion or a checkpoint.
+pub const MAX_EXPLICIT_PARTICLES: usize = 10_000;
+
 /// Most satellite points per particle for the void fraction: a hundred times the default; the
 /// points are mapped to the cells for every particle at every coupling step.
 pub const MAX_SATELLITE_POINTS: usize = 10_000;
@@ -644,6 +648,16 @@ fn check_creation(checks: &mut Checks, scenario: &Scenario, shape: &Shape, domai
         CreationSpec::Explicit { particles } => {
             if particles.is_empty() {
                 checks.refuse("particles.creation.particles", "[]", "must list at least one particle");
+            }
+            if particles.len() > MAX_EXPLICIT_PARTICLES {
+                checks.refuse(
+                    "particles.creation.particles",
+                    format!("{} particles", particles.len()),
+                    format!(
+                        "at most {MAX_EXPLICIT_PARTICLES} particles may be listed by hand (every pair is checked for overlap): create more by RandomInsertion or from a checkpoint"
+                    ),
+                );
+                return None;
             }
             let mut placed = Vec::with_capacity(particles.len());
             for (k, p) in particles.iter().enumerate() {

@@ -497,6 +497,46 @@ mod not_utf8_scenario {
     }
 }
 
+/// An explicit list of 10 001 particles (written by the test: the file is 700 kB), one more than
+/// may be listed by hand, since validation checks every pair of them for overlap. Refused on its
+/// length alone, before any pair is checked.
+mod explicit_too_many {
+    use super::*;
+
+    fn write(dir: &Path) -> PathBuf {
+        let path = dir.join("explicit_too_many.ron");
+        let control = std::fs::read_to_string(case_file("control_valid.ron")).unwrap();
+        let list = "ExplicitParticle(position: (0.03, 0.03, 0.2)), ".repeat(10_001);
+        let text = control.replacen("RandomInsertion(count: 100, seed: 1)", &format!("Explicit(particles: [{list}])"), 1);
+        assert!(
+            text.contains("Explicit(particles: ["),
+            "the control has no RandomInsertion to replace"
+        );
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    const EXPECT: Expect = Expect::Invalid(&[refused(
+        "particles.creation.particles",
+        "10001 particles",
+        &["at most 10000 particles may be listed by hand"],
+    )]);
+
+    #[test]
+    fn library() {
+        let dir = tempfile::tempdir().unwrap();
+        check_library_at(&write(dir.path()), &EXPECT);
+    }
+
+    #[test]
+    fn binary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = write(dir.path());
+        assert_refusal_printed(&check_cmd(&path), &path, &EXPECT);
+        assert_run_refuses(&path, &EXPECT);
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Values outside their physical or numerical limits
 // ---------------------------------------------------------------------------------------------
