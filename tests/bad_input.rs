@@ -8,8 +8,9 @@
 //!   the field is told by position only (not for errors that already name the field: unknown,
 //!   missing or duplicate fields); refused values carry the dotted field (`particles.density`),
 //!   the value and the limit;
-//! - the binary: `spheroflow check FILE` exits non-zero, prints the expected text on stderr, each
-//!   OS reason exactly once, and does not panic.
+//! - the binary: `spheroflow check FILE` and `spheroflow run FILE --out DIR` exit non-zero, print
+//!   the expected text on stderr, each OS reason exactly once, and do not panic; `run` leaves no
+//!   partial output (DIR does not exist afterwards).
 //!
 //! A checkpoint the particles are created from is read and checked by `validate` itself: a
 //! missing, garbage, truncated or mismatched checkpoint is a refused `particles.creation.path`
@@ -20,7 +21,7 @@
 //! misleading message): they state the behaviour the program should have and pass once it does.
 
 use glam::DVec3;
-use spheroflow::checkpoint::Checkpoint;
+use spheroflow::checkpoint::{Checkpoint, FORMAT_VERSION};
 use spheroflow::error::ScenarioError;
 use spheroflow::parse::read_scenario;
 use spheroflow::simulation::Simulation;
@@ -258,11 +259,21 @@ fn check_library_at(path: &Path, expect: &Expect) {
     }
 }
 
-/// Binary layer: `spheroflow check tests/bad_input/<name>` refuses with the expected text on
-/// stderr.
+/// Binary layer: `spheroflow check tests/bad_input/<name>` and `spheroflow run` refuse with the
+/// expected text on stderr, and `run` leaves no output folder behind.
 fn check_binary(name: &str, expect: &Expect) {
     let path = case_file(name);
     assert_refusal_printed(&check_cmd(&path), &path, expect);
+    assert_run_refuses(&path, expect);
+}
+
+/// `spheroflow run` on `path` into a fresh folder refuses with the expected text and leaves no
+/// partial output: the folder it was given does not exist afterwards.
+fn assert_run_refuses(path: &Path, expect: &Expect) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    assert_refusal_printed(&run_cmd(path, &out), path, expect);
+    assert!(!out.exists(), "run wrote {} for the refused {}", out.display(), path.display());
 }
 
 /// `out`, of `spheroflow check` or `run` on `path`, is a refusal with the expected text.
@@ -486,6 +497,46 @@ mod not_utf8_scenario {
     }
 }
 
+/// An explicit list of 10 001 particles (written by the test: the file is 700 kB), one more than
+/// may be listed by hand, since validation checks every pair of them for overlap. Refused on its
+/// length alone, before any pair is checked.
+mod explicit_too_many {
+    use super::*;
+
+    fn write(dir: &Path) -> PathBuf {
+        let path = dir.join("explicit_too_many.ron");
+        let control = std::fs::read_to_string(case_file("control_valid.ron")).unwrap();
+        let list = "ExplicitParticle(position: (0.03, 0.03, 0.2)), ".repeat(10_001);
+        let text = control.replacen("RandomInsertion(count: 100, seed: 1)", &format!("Explicit(particles: [{list}])"), 1);
+        assert!(
+            text.contains("Explicit(particles: ["),
+            "the control has no RandomInsertion to replace"
+        );
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    const EXPECT: Expect = Expect::Invalid(&[refused(
+        "particles.creation.particles",
+        "10001 particles",
+        &["at most 10000 particles may be listed by hand"],
+    )]);
+
+    #[test]
+    fn library() {
+        let dir = tempfile::tempdir().unwrap();
+        check_library_at(&write(dir.path()), &EXPECT);
+    }
+
+    #[test]
+    fn binary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = write(dir.path());
+        assert_refusal_printed(&check_cmd(&path), &path, &EXPECT);
+        assert_run_refuses(&path, &EXPECT);
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Values outside their physical or numerical limits
 // ---------------------------------------------------------------------------------------------
@@ -610,6 +661,59 @@ bad_input! {
     sampling_start_after_end => Expect::Invalid(&[refused("output.sampling.start", "0.002", &["must be before end_time (0.001 s)"])]);
     /// Sampling from the end of the run itself.
     sampling_start_at_end => Expect::Invalid(&[refused("output.sampling.start", "0.001", &["must be before end_time (0.001 s)"])]);
+    /// `density: 0.0`.
+    zero_density => Expect::Invalid(&[refused("particles.density", "0", &["must be a finite number > 0"])]);
+    /// Gas cells of 0.025 m in a box 0.06 m wide: 2.4 cells across.
+    gas_cell_size_not_dividing_box => Expect::Invalid(&[refused(
+        "gas.cell_size",
+        "0.025",
+        &["must divide the box [0.06, 0.06, 0.4] m in every direction"],
+    )]);
+    /// Gas cells of 0.01 m (6 × 6 × 40, dividing the box) for rods 12 mm long.
+    gas_cell_smaller_than_particle => Expect::Invalid(&[refused(
+        "gas.cell_size",
+        "0.01",
+        &["cells smaller than the particle length (0.012 m)"],
+    )]);
+    /// 12 mm cells in a 12 m cube: a billion gas cells, which would be allocated at the start of
+    /// the run.
+    too_many_gas_cells => Expect::Invalid(&[refused(
+        "gas.cell_size",
+        "0.012",
+        &["gives 1000 × 1000 × 1000 = 1e9 gas cells", "at most 1e7 are allowed"],
+    )]);
+    /// A billion satellite points per particle, each particle's points allocated at the start.
+    too_many_satellite_points => Expect::Invalid(&[refused(
+        "gas.void_fraction.points",
+        "1000000000",
+        &["must be at least 1 and at most 10000"],
+    )]);
+    /// A box 100 km on each edge: over eight million rod lengths.
+    box_too_large => Expect::Invalid(&[refused(
+        "domain.size",
+        "[100000, 100000, 100000]",
+        &["the box may be at most 1e6 particle lengths (12000 m) along every edge"],
+    )]);
+    /// Rods 1e200 m long and wide, in a box big enough for them: their mass overflows to
+    /// infinity (and to NaN in the sum of its parts): no force could move them.
+    particle_mass_infinite => Expect::Invalid(&[refused(
+        "particles.density",
+        "1395",
+        &["with particles 1e200 m long and 1e200 m wide gives a mass of NaN kg", "must be a finite number > 0 with a finite inverse"],
+    )]);
+    /// `end_time: 1.0e12` with steps of 1e-5 s: 1e17 steps, past the 2⁵³ a step count is exact to.
+    end_time_too_many_steps => Expect::Invalid(&[refused(
+        "end_time",
+        "1000000000000",
+        &["time steps of 0.00001 s", "at most 2^53 (9.007199254740992e15) are allowed"],
+    )]);
+    /// 10¹¹ rods in a 100 m cube: under 1 % solids, so they would fit, but their state alone is
+    /// terabytes.
+    count_above_limit => Expect::Invalid(&[refused(
+        "particles.creation.count",
+        "100000000000",
+        &["at most 10000000 particles can be created"],
+    )]);
 }
 
 bad_input! {
@@ -689,12 +793,14 @@ impl CheckpointCase {
         std::fs::read(&path).unwrap()
     }
 
-    /// `validate` and `spheroflow check` refuse exactly one value, `particles.creation.path =
-    /// <value>`, with a reason holding every `says`.
+    /// `validate`, `spheroflow check` and `spheroflow run` refuse exactly one value,
+    /// `particles.creation.path = <value>`, with a reason holding every `says`, and `run`
+    /// leaves no output.
     fn check(&self, value: &str, says: &[&str]) {
         let expect = Expect::Invalid(&[refused("particles.creation.path", value, says)]);
         check_library_at(&self.scenario, &expect);
         assert_refusal_printed(&check_cmd(&self.scenario), &self.scenario, &expect);
+        assert_run_refuses(&self.scenario, &expect);
     }
 
     /// `spheroflow run` into a folder of the case.
@@ -793,7 +899,7 @@ mod checkpoint_truncated {
         let case = CheckpointCase::new("checkpoint_truncated", "truncated.ckpt");
         let bytes = CheckpointCase::real_checkpoint();
         std::fs::write(&case.checkpoint, &bytes[..bytes.len() - 100]).unwrap();
-        let payload = bytes.len() - 24;
+        let payload = bytes.len() - CHECKPOINT_HEADER;
         case.check(
             "truncated.ckpt",
             &[&format!(
@@ -827,6 +933,59 @@ mod checkpoint_other_shape {
         case.check(
             "written.ckpt",
             &[&format!("its particles are {}, the scenario's are {}", shape(0.012), shape(0.009))],
+        );
+    }
+}
+
+/// Bytes of the checkpoint header: magic (8), format version (u32), payload length (u64), CRC-32
+/// (u32). Only this layout is relied on here, not the payload's.
+const CHECKPOINT_HEADER: usize = 8 + 4 + 8 + 4;
+
+mod checkpoint_other_version {
+    use super::*;
+
+    /// The right magic bytes, then format version 999 and junk: refused by its version, which the
+    /// message names with the one this build reads.
+    #[test]
+    fn validate_and_check_refuse() {
+        let case = CheckpointCase::new("checkpoint_other_version", "other_version.ckpt");
+        let mut bytes = b"SPHFCKPT".to_vec();
+        bytes.extend_from_slice(&999u32.to_le_bytes());
+        bytes.extend((0..200u32).map(|k| (k * 37 % 251) as u8));
+        std::fs::write(&case.checkpoint, bytes).unwrap();
+        case.check(
+            "other_version.ckpt",
+            &[&format!(
+                "checkpoint {}: format version 999, this build reads version {FORMAT_VERSION}",
+                case.checkpoint.display()
+            )],
+        );
+    }
+}
+
+mod checkpoint_corrupted {
+    use super::*;
+
+    /// A real checkpoint with one payload byte flipped, its header (and so its length) intact:
+    /// the CRC catches it.
+    #[test]
+    fn validate_and_check_refuse() {
+        let case = CheckpointCase::new("checkpoint_corrupted", "corrupted.ckpt");
+        let mut bytes = CheckpointCase::real_checkpoint();
+        let payload = bytes.len() - CHECKPOINT_HEADER;
+        assert_eq!(
+            u64::from_le_bytes(bytes[12..20].try_into().unwrap()),
+            payload as u64,
+            "the header's length is the payload's"
+        );
+        bytes[CHECKPOINT_HEADER + payload / 2] ^= 0x10;
+        std::fs::write(&case.checkpoint, bytes).unwrap();
+        case.check(
+            "corrupted.ckpt",
+            &[&format!(
+                "checkpoint {}: checksum mismatch: the file is corrupted",
+                case.checkpoint.display()
+            )],
         );
     }
 }
