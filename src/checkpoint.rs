@@ -46,6 +46,28 @@ pub struct ParticleRecord {
     pub hydro: HydroForce,
 }
 
+impl ParticleRecord {
+    /// Every value finite and the orientation a unit quaternion (to 1e-9): a record a run can
+    /// have written.
+    pub fn is_sound(&self) -> bool {
+        let vectors = [
+            self.position,
+            self.velocity,
+            self.angular_velocity,
+            self.angular_momentum,
+            self.contact.force,
+            self.contact.torque,
+            self.hydro.drag,
+            self.hydro.pressure,
+            self.hydro.lift,
+            self.hydro.torque,
+        ];
+        vectors.iter().all(|v| v.is_finite())
+            && self.orientation.is_finite()
+            && (self.orientation.length() - 1.0).abs() < 1e-9
+    }
+}
+
 /// Everything needed to continue from a state.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
@@ -125,6 +147,12 @@ impl Checkpoint {
         }
         if let Some(p) = self.particles.iter().find(|p| !domain.contains(p.position)) {
             return Some(format!("a particle centre {} lies outside the scenario's box", p.position));
+        }
+        if let Some((k, p)) = self.particles.iter().enumerate().find(|(_, p)| !p.is_sound()) {
+            return Some(format!(
+                "particle {k} has a value that is not finite or an orientation that is not a unit quaternion ({:?})",
+                p.orientation
+            ));
         }
         let n = self.particles.len() as u32;
         let sorted_pairs = self.pair_history.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1));

@@ -305,6 +305,23 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
     if let Some(v) = scenario.stop_when_at_rest {
         checks.positive("stop_when_at_rest", v);
     }
+    for (field, interval) in [
+        ("output.log_interval", Some(scenario.output.log_interval)),
+        ("output.vtk_interval", scenario.output.vtk_interval),
+    ] {
+        if let Some(v) = interval
+            && dt_ok
+            && v.is_finite()
+            && v > 0.0
+            && v < scenario.time_step
+        {
+            checks.refuse(
+                field,
+                v,
+                format!("shorter than one time step ({} s): it would write at every step", scenario.time_step),
+            );
+        }
+    }
     checks.positive("output.log_interval", scenario.output.log_interval);
     if let Some(v) = scenario.output.vtk_interval {
         checks.positive("output.vtk_interval", v);

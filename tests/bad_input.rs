@@ -655,6 +655,26 @@ bad_input! {
         "0.000025",
         &["must be a whole number of DEM steps (0.00001 s): it is 2.5", "of them"],
     )]);
+    /// A checkpoint every 0 s.
+    checkpoint_interval_zero => Expect::Invalid(&[refused("output.checkpoint_interval", "0", &["must be a finite number > 0"])]);
+    /// A checkpoint every 2.5 DEM steps: checkpoints must fall on steps.
+    checkpoint_interval_not_whole_steps => Expect::Invalid(&[refused(
+        "output.checkpoint_interval",
+        "0.000025",
+        &["must be a whole number of DEM steps (0.00001 s): it is 2.5", "of them"],
+    )]);
+    /// A log line every tenth of a time step would be a line at every step.
+    log_interval_below_time_step => Expect::Invalid(&[refused(
+        "output.log_interval",
+        "0.000001",
+        &["shorter than one time step (0.00001 s)"],
+    )]);
+    /// A frame every tenth of a time step would be a frame at every step, filling the disk.
+    vtk_interval_below_time_step => Expect::Invalid(&[refused(
+        "output.vtk_interval",
+        "0.000001",
+        &["shorter than one time step (0.00001 s)"],
+    )]);
     /// Sampling from a negative time.
     sampling_start_negative => Expect::Invalid(&[refused("output.sampling.start", "-0.1", &["must be a finite number ≥ 0"])]);
     /// Sampling from after the end of the run.
