@@ -23,6 +23,7 @@ pub mod sample_file;
 pub mod scenario;
 pub mod segment_overlap;
 pub mod simulation;
+pub mod stability;
 pub mod study;
 pub mod validate;
 pub mod vtk;

@@ -1,6 +1,7 @@
 //! Scenario files: one RON file describes a whole run. The field reference is in
 //! `scenarios/README.md`; every field is checked by [`crate::validate`] before a run starts.
 
+use crate::stability::GuardSpec;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use spheroflow_systems::contact_law::{NormalDamping, RollingModel};
@@ -55,6 +56,9 @@ pub struct Scenario {
     /// The gas and its coupling to the particles; `None` runs the particles alone.
     #[serde(default)]
     pub gas: Option<GasSpec>,
+    /// Limits of the stability guards checked after every coupling step.
+    #[serde(default)]
+    pub guards: GuardSpec,
 }
 
 /// The gas phase (SPEC §4–5).
@@ -234,6 +238,7 @@ impl Scenario {
             output: OutputSpec::default(),
             motion: Motion::default(),
             gas: None,
+            guards: GuardSpec::default(),
         }
     }
 }

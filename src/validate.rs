@@ -5,6 +5,7 @@ use crate::checkpoint::Checkpoint;
 use crate::error::{Problem, ScenarioError};
 use crate::scenario::{ContactSpec, CreationSpec, SamplingSpec, Scenario, ShapeSpec};
 use crate::segment_overlap::overlapping_pair;
+use crate::stability::GuardSpec;
 use glam::DVec3;
 use spheroflow_systems::contact::ContactLaws;
 use spheroflow_systems::contact_law::ContactLaw;
@@ -260,6 +261,7 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
     if let Some(v) = scenario.output.vtk_interval {
         checks.positive("output.vtk_interval", v);
     }
+    check_guards(&mut checks, &scenario.guards);
     let sampling = scenario
         .output
         .sampling
@@ -321,6 +323,18 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
         gas,
         sampling,
     })
+}
+
+/// Check the limits of the stability guards.
+fn check_guards(checks: &mut Checks, guards: &GuardSpec) {
+    if !(guards.max_overlap > 0.0 && guards.max_overlap <= 1.0) {
+        checks.refuse(
+            "guards.max_overlap",
+            guards.max_overlap,
+            "must lie in (0, 1]: it is the largest overlap over the particle width",
+        );
+    }
+    checks.positive("guards.max_cfl", guards.max_cfl);
 }
 
 /// Check `output.sampling` and resolve the steps it samples at. A start within a millionth of a

@@ -65,6 +65,50 @@ impl ContactResults {
         let max = |v: &[PairForce]| v.par_iter().map(|p| p.overlap).reduce(|| 0.0, f64::max);
         max(&self.pairs).max(max(&self.walls))
     }
+
+    /// The deepest overlap of all contacts, `None` when nothing touches. Ties go to the lower
+    /// entry, particle pairs before wall pairs, so the answer does not depend on how the search is
+    /// split over threads.
+    pub fn deepest_overlap(&self) -> Option<DeepestOverlap> {
+        let deepest = |v: &[PairForce]| {
+            v.par_iter()
+                .enumerate()
+                .filter(|(_, p)| p.overlap > 0.0)
+                .map(|(k, p)| (k, p.overlap))
+                .reduce_with(|a, b| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a })
+        };
+        let pair = deepest(&self.pairs).map(|(k, overlap)| DeepestOverlap {
+            contact: OverlapContact::Pair(k),
+            overlap,
+        });
+        let wall = deepest(&self.walls).map(|(k, overlap)| DeepestOverlap {
+            contact: OverlapContact::Wall(k),
+            overlap,
+        });
+        match (pair, wall) {
+            (Some(p), Some(w)) => Some(if w.overlap > p.overlap { w } else { p }),
+            (p, w) => p.or(w),
+        }
+    }
+}
+
+/// Where the deepest overlap is: an entry of [`ContactResults::pairs`] (and of
+/// [`NeighbourList::pairs`]) or of [`ContactResults::walls`] (and of [`NeighbourList::wall_pairs`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OverlapContact {
+    /// Index of a particle pair.
+    Pair(usize),
+    /// Index of a particle–wall pair.
+    Wall(usize),
+}
+
+/// The deepest overlap of a contact evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DeepestOverlap {
+    /// The contact.
+    pub contact: OverlapContact,
+    /// Its overlap (m).
+    pub overlap: f64,
 }
 
 /// Rolling radius of a pair: the harmonic mean `2 R_i R_j / (R_i + R_j)` (= R for equal rods).
@@ -220,5 +264,44 @@ pub fn compute_contacts(
             *out = ContactForce { force, torque };
         });
         offset += len;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn touching(overlap: f64) -> PairForce {
+        PairForce {
+            overlap,
+            contacts: 1,
+            ..PairForce::default()
+        }
+    }
+
+    /// The deepest overlap is found over pairs and walls; equal overlaps go to the lower entry and
+    /// to a pair before a wall, on 5 000 entries (enough to split over threads) as on a few.
+    #[test]
+    fn deepest_overlap_breaks_ties_to_the_lowest_entry() {
+        assert_eq!(ContactResults::default().deepest_overlap(), None);
+        let mut pairs = vec![PairForce::default(); 5000];
+        pairs[4000] = touching(2e-4);
+        pairs[1200] = touching(2e-4);
+        pairs[300] = touching(1e-4);
+        let mut results = ContactResults {
+            pairs,
+            walls: vec![touching(1e-4), touching(2e-4)],
+        };
+        let deepest = results.deepest_overlap();
+        assert_eq!(
+            deepest,
+            Some(DeepestOverlap {
+                contact: OverlapContact::Pair(1200),
+                overlap: 2e-4
+            })
+        );
+        results.walls[0] = touching(3e-4);
+        assert_eq!(results.deepest_overlap().map(|d| d.contact), Some(OverlapContact::Wall(0)));
+        assert_eq!(results.max_overlap(), 3e-4);
     }
 }
