@@ -830,3 +830,42 @@ mod checkpoint_other_shape {
         );
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Limits of the stability guards (`guards`)
+// ---------------------------------------------------------------------------------------------
+
+bad_input! {
+    /// An overlap limit of 150 % of the width: an overlap beyond the width is two rods inside
+    /// each other, no limit of a contact.
+    guards_overlap_above_one => Expect::Invalid(&[refused("guards.max_overlap", "1.5", &["must lie in (0, 1]", "over the particle width"])]);
+    /// An overlap limit of 0: every touching contact would stop the run.
+    guards_overlap_zero => Expect::Invalid(&[refused("guards.max_overlap", "0", &["must lie in (0, 1]"])]);
+    /// A negative Courant limit.
+    guards_cfl_negative => Expect::Invalid(&[refused("guards.max_cfl", "-1", &["must be a finite number > 0"])]);
+    /// A Courant limit that is not a number (every comparison with it is false).
+    guards_cfl_nan => Expect::Invalid(&[refused("guards.max_cfl", "NaN", &["must be a finite number > 0"])]);
+    /// `GuardSpec(max_overlapp: ...)`: the message names the misspelt key and the right ones.
+    guards_unknown_field => Expect::Syntax {
+        at: Some((13, 23)),
+        message: Text::Has(&["Unexpected field named `max_overlapp` in `GuardSpec`", "`max_overlap`", "`max_cfl`", "`stop_on_unconverged_pressure`"]),
+        note: Note::Absent,
+    };
+}
+
+/// The guard limits at the edges of their ranges (an overlap limit of the whole width, a
+/// Courant limit of 0.5, no stop on an unconverged pressure solve) are accepted and reach the
+/// plan as written; the keys left out of `GuardSpec(...)` take their defaults.
+#[test]
+fn guards_at_the_limits_are_accepted() {
+    let path = case_file("guards_at_the_limits.ron");
+    let plan = load(&path).unwrap_or_else(|e| panic!("refused: {e}"));
+    let guards = plan.scenario.guards;
+    assert_eq!(
+        (guards.max_overlap, guards.max_cfl, guards.stop_on_unconverged_pressure),
+        (1.0, 0.5, false)
+    );
+    check_cmd(&path).assert_accepted();
+    let control = load(&case_file("control_valid.ron")).expect("the control is valid");
+    assert_eq!(control.scenario.guards, spheroflow::stability::GuardSpec::default());
+}
