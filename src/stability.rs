@@ -3,12 +3,12 @@
 //! quantity and its value when it is not (issue 6).
 //!
 //! The checks, in the order they are made (the first that fails is reported):
-//! 1. every particle quantity is finite — position, orientation, velocity, angular velocity,
+//! 1. every gas quantity is finite: the face velocities, pressure, void fraction and, with k–ε,
+//!    k, ε and the eddy viscosity (in that order, each from its lowest face or cell);
+//! 2. every particle quantity is finite — position, orientation, velocity, angular velocity,
 //!    angular momentum, contact force and torque, hydrodynamic forces and torque — and every
 //!    particle centre lies in the box: the lowest particle index that fails either (for one
 //!    particle, a non-finite quantity first);
-//! 2. every gas quantity is finite: the face velocities, pressure, void fraction and, with k–ε,
-//!    k, ε and the eddy viscosity (in that order, each from its lowest face or cell);
 //! 3. the deepest particle–particle or particle–wall overlap, over the particle width, is within
 //!    [`GuardSpec::max_overlap`];
 //! 4. the largest gas Courant number is within [`GuardSpec::max_cfl`];
@@ -33,8 +33,8 @@ use spheroflow_systems::neighbours::NeighbourList;
 use spheroflow_systems::particle_arrays::ParticleArrays;
 use std::fmt;
 
-/// Smallest chunk of particles one thread scans.
-const MIN_CHUNK: usize = 1024;
+/// Particles one thread scans in a row.
+const CHUNK: usize = 4096;
 
 /// The limits of the stability guards (scenario key `guards`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -390,14 +390,15 @@ pub fn check_stability(sim: &mut Simulation, limits: &GuardSpec) -> Result<(), I
 }
 
 fn first_failure(sim: &mut Simulation, limits: &GuardSpec) -> Option<Failure> {
-    let domain = sim.plan.domain;
-    if let Some(f) = particle_failure(sim, &domain) {
-        return Some(f);
-    }
-    let world = &sim.world;
-    if let Some(gas) = world.get_resource::<GasFields>()
+    // The gas first: a non-finite gas value reaches the drag of every particle in its cell
+    // within one coupling step, so it is the cause where both are found.
+    if let Some(gas) = sim.world.get_resource::<GasFields>()
         && let Some(f) = non_finite_gas(gas)
     {
+        return Some(f);
+    }
+    let domain = sim.plan.domain;
+    if let Some(f) = particle_failure(sim, &domain) {
         return Some(f);
     }
     if let Some(f) = deepest_overlap(sim, limits.max_overlap) {
@@ -462,7 +463,7 @@ fn particle_failure(sim: &mut Simulation, domain: &Domain) -> Option<Failure> {
                 + h.torque;
             (sum.element_sum() + q.x + q.y + q.z + q.w).is_finite()
         };
-        let found = (0..poses.len()).into_par_iter().with_min_len(MIN_CHUNK).find_map_first(|r| {
+        let scan = |r: usize| {
             let bad = if sum_is_finite(r) { None } else { non_finite(r) };
             match bad {
                 Some((quantity, value)) => Some(Failure::NonFiniteParticle {
@@ -477,7 +478,13 @@ fn particle_failure(sim: &mut Simulation, domain: &Domain) -> Option<Failure> {
                 }),
                 None => None,
             }
-        });
+        };
+        // Each thread scans whole chunks one particle after the other: a parallel search per
+        // particle costs more than the test it makes.
+        let n = poses.len();
+        let found = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .find_map_first(|chunk| (chunk * CHUNK..n.min((chunk + 1) * CHUNK)).find_map(scan));
         if found.is_some() {
             return found;
         }
@@ -515,7 +522,7 @@ fn non_finite_gas(gas: &GasFields) -> Option<Failure> {
         ]);
     }
     fields.into_iter().find_map(|(quantity, values, layout)| {
-        if all_finite(values) {
+        if sum_is_finite(values) {
             return None;
         }
         let index = values.iter().position(|v| !v.is_finite())?;
@@ -528,18 +535,18 @@ fn non_finite_gas(gas: &GasFields) -> Option<Failure> {
     })
 }
 
-/// Whether every value is finite: `v − v` is 0 for a finite `v` and NaN for NaN or ±inf, and a
-/// NaN carries through the sum (eight partial sums, which the compiler keeps in vector registers).
-fn all_finite(values: &[f64]) -> bool {
+/// Whether the sum of `values` is finite, which it is when every value is (NaN and ±inf carry
+/// through a sum; a sum of finite values that overflowed is told apart by the caller's search),
+/// summed in eight lanes the compiler keeps in vector registers.
+fn sum_is_finite(values: &[f64]) -> bool {
     let mut lanes = [0.0; 8];
     let mut chunks = values.chunks_exact(8);
     for chunk in &mut chunks {
         for (lane, v) in lanes.iter_mut().zip(chunk) {
-            *lane += v - v;
+            *lane += v;
         }
     }
-    let rest: f64 = chunks.remainder().iter().map(|v| v - v).sum();
-    (lanes.iter().sum::<f64>() + rest).is_finite()
+    (lanes.iter().sum::<f64>() + chunks.remainder().iter().sum::<f64>()).is_finite()
 }
 
 /// The deepest overlap when it is over `limit` times the width; particle indices are query rows.

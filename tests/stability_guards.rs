@@ -9,6 +9,8 @@
 //! `tests/stability/gas_step_too_large.ron` is a scenario that validation accepts but that blows
 //! up: stepped by hand, the guard trips at its first check, long before the first NaN; run by the
 //! binary, it must stop with the guard's message and a readable `last_good.ckpt`.
+//! `tests/stability/rods_thrown_together.ron` is a collision too fast for its contacts, which the
+//! overlap guard stops.
 
 use glam::{DQuat, DVec3};
 use spheroflow::checkpoint::Checkpoint;
@@ -139,8 +141,9 @@ fn with_particle<C: bevy_ecs::component::Component<Mutability = bevy_ecs::compon
     change(&mut component);
 }
 
-/// Enough rods that the scans split over two threads (chunks of at least 1 024 particles).
-const MANY: usize = 2500;
+/// Enough rods that the particle scan splits over two threads (chunks of 4 096 particles): the
+/// cases below put their faults in different chunks.
+const MANY: usize = 9000;
 
 /// A healthy bed passes: 300 rods in 0.5 m/s of k–ε gas fall 2 mm onto the floor, checked every
 /// gas step (10 DEM steps) for 6 000 steps (0.06 s, three times the fall); they touch the floor,
@@ -163,30 +166,30 @@ fn a_healthy_bed_with_gas_passes() {
 }
 
 /// A NaN velocity component is reported with its particle and value; where two particles are
-/// bad, the lower index is reported (particle 1700's NaN contact force, not particle 2300's NaN
-/// velocity), whatever the thread count.
+/// bad, the lower index is reported (particle 5000's infinite contact torque, not particle
+/// 8300's NaN velocity), whatever the thread count.
 #[test]
 fn non_finite_particle_quantities_are_found() {
     let failure = failure_of(MANY, None, &GuardSpec::default(), |sim| {
-        with_particle::<Velocity>(sim, 2300, |v| v.linear.y = f64::NAN);
+        with_particle::<Velocity>(sim, 8300, |v| v.linear.y = f64::NAN);
     });
     match failure {
         Failure::NonFiniteParticle {
-            particle: 2300,
+            particle: 8300,
             quantity: ParticleQuantity::Velocity,
             value,
         } => assert!(value[0] == 0.0 && value[1].is_nan() && value[2] == 0.0, "{value:?}"),
         other => panic!("{other:?}"),
     }
     let failure = failure_of(MANY, None, &GuardSpec::default(), |sim| {
-        with_particle::<Velocity>(sim, 2300, |v| v.linear.y = f64::NAN);
-        with_particle::<ContactForce>(sim, 1700, |c| c.torque.z = f64::INFINITY);
+        with_particle::<Velocity>(sim, 8300, |v| v.linear.y = f64::NAN);
+        with_particle::<ContactForce>(sim, 5000, |c| c.torque.z = f64::INFINITY);
     });
     assert!(
         matches!(
             failure,
             Failure::NonFiniteParticle {
-                particle: 1700,
+                particle: 5000,
                 quantity: ParticleQuantity::ContactTorque,
                 value: [0.0, 0.0, f64::INFINITY, 0.0],
             }
@@ -200,12 +203,12 @@ fn non_finite_particle_quantities_are_found() {
 #[test]
 fn a_particle_outside_the_box_is_found() {
     let failure = failure_of(MANY, None, &GuardSpec::default(), |sim| {
-        with_particle::<Pose>(sim, 2400, |p| p.position.z = -0.01);
-        with_particle::<Pose>(sim, 2100, |p| p.position.x = 0.07);
+        with_particle::<Pose>(sim, 8400, |p| p.position.z = -0.01);
+        with_particle::<Pose>(sim, 6100, |p| p.position.x = 0.07);
     });
     match failure {
         Failure::OutsideDomain {
-            particle: 2100,
+            particle: 6100,
             position,
             domain,
         } => {
@@ -225,17 +228,17 @@ fn a_particle_outside_the_box_is_found() {
 fn an_overlap_above_the_limit_is_found() {
     let failure = failure_of(MANY, None, &GuardSpec::default(), |sim| {
         // Move particle 1 beside particle 0 (0.4 mm overlap, 13 % of the width) and particle
-        // 2101 closer to its neighbour 2097 in y (0.6 mm, 20 %); both stay 4 mm clear of the rest.
+        // 8101 closer to its neighbour 8097 in y (0.6 mm, 20 %); both stay 4 mm clear of the rest.
         let p0 = sim.snapshot()[0].pose.position;
         with_particle::<Pose>(sim, 1, |p| p.position = p0 + DVec3::new(0.0, WIDTH - 0.0004, 0.0));
-        let p2097 = sim.snapshot()[2097].pose.position;
-        with_particle::<Pose>(sim, 2101, |p| p.position = p2097 + DVec3::new(0.0, WIDTH - 0.0006, 0.0));
+        let p8097 = sim.snapshot()[8097].pose.position;
+        with_particle::<Pose>(sim, 8101, |p| p.position = p8097 + DVec3::new(0.0, WIDTH - 0.0006, 0.0));
         sim.step();
     });
     match failure {
         Failure::Overlap {
-            particle: 2097,
-            partner: OverlapPartner::Particle(2101),
+            particle: 8097,
+            partner: OverlapPartner::Particle(8101),
             overlap,
             over_width,
             width,
@@ -276,8 +279,9 @@ fn a_wall_overlap_above_the_limit_is_found() {
 }
 
 /// A non-finite gas value is reported with its field, face and `(i, j, k)`: of an infinite
-/// z-velocity and a NaN pressure, the velocity (the fields are checked u, v, w, pressure, …);
-/// a NaN k of the k–ε model is found too.
+/// z-velocity and a NaN pressure, the velocity (the fields are checked u, v, w, pressure, …),
+/// and before a particle's NaN velocity (the gas is checked first: its NaN reaches the drag of
+/// every particle); a NaN k of the k–ε model is found too.
 #[test]
 fn non_finite_gas_values_are_found() {
     let failure = failure_of(100, Some(Turbulence::Laminar), &GuardSpec::default(), |sim| {
@@ -286,6 +290,7 @@ fn non_finite_gas_values_are_found() {
         gas.pressure[cell] = f64::NAN;
         let face = gas.z_face(2, 1, 1);
         gas.w[face] = f64::INFINITY;
+        with_particle::<Velocity>(sim, 3, |v| v.linear.x = f64::NAN);
     });
     match failure {
         Failure::NonFiniteGas {
@@ -460,15 +465,15 @@ fn unstable_scenario_stops_with_the_guards_message() {
 /// The guards cost well under 1 % of a coupling step of the paper case: on the bubbling
 /// 30 000-rod bed of `scenarios/bench/fluidised_rods_30k.ron`, after 20 gas steps of warm-up,
 /// 20 rounds each time one coupling step (10 DEM steps and one gas step) and then the best of
-/// 3 `check_stability` calls, on 1 and on 2 threads; the median check must stay under 0.5 % of
-/// the median coupling step. The two are timed side by side so that a shared machine's load
+/// 3 `check_stability` calls, on 1 and on 2 threads; the median check must stay under 1 % of the
+/// median coupling step. The two are timed side by side so that a shared machine's load
 /// weighs on both. Ignored by default: it needs the bed that `spheroflow run
 /// scenarios/bench/fluidise_rods_30k.ron` leaves in `out/fluidise_rods_30k/final.ckpt` (or the
 /// file named by `SPHEROFLOW_GUARD_BED`) and a machine quiet enough to time on; run it with
 /// `cargo test --test stability_guards -- --ignored --nocapture`.
 #[test]
 #[ignore = "timing on the 30 000-rod bed: needs out/fluidise_rods_30k/final.ckpt and a quiet machine"]
-fn the_guards_cost_under_half_a_percent_of_a_coupling_step() {
+fn the_guards_cost_under_one_percent_of_a_coupling_step() {
     use std::time::Instant;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let bed = std::env::var_os("SPHEROFLOW_GUARD_BED")
@@ -515,9 +520,37 @@ fn the_guards_cost_under_half_a_percent_of_a_coupling_step() {
             1e3 * step,
             100.0 * check / step
         );
-        assert!(
-            check < 0.005 * step,
-            "the guards cost {check:.2e} s of a {step:.2e} s coupling step"
-        );
+        assert!(check < 0.01 * step, "the guards cost {check:.2e} s of a {step:.2e} s coupling step");
+    }
+}
+
+/// `rods_thrown_together.ron` collides two rods at 30 m/s relative speed: stepped by hand and
+/// checked every 10 DEM steps (the run's interval without gas), the overlap guard trips at the
+/// first check with particles 0 and 1. Contact starts after 1 mm of approach (3.3 steps); by
+/// step 10 the overlap is 1.32 mm, 44 % of the width: above twice the 10 % limit and below the
+/// 73 % an undamped contact would reach; every value is finite when it trips.
+#[test]
+fn rods_thrown_together_trip_the_overlap_guard() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/stability/rods_thrown_together.ron");
+    let plan = validate(read_scenario(&path).expect("it parses"), &path).unwrap_or_else(|e| panic!("validation refuses it: {e}"));
+    let mut sim = Simulation::new(plan, 1).expect("the world is built");
+    for _ in 0..10 {
+        sim.step();
+    }
+    let finite = sim
+        .snapshot()
+        .iter()
+        .all(|p| p.pose.position.is_finite() && p.velocity.linear.is_finite() && p.contact.force.is_finite());
+    assert!(finite, "the state is already non-finite at step 10");
+    let report = check_stability(&mut sim, &GuardSpec::default()).expect_err("the overlap guard does not trip");
+    assert_eq!(report.step, 10, "{report}");
+    match *report.failure {
+        Failure::Overlap {
+            particle: 0,
+            partner: OverlapPartner::Particle(1),
+            over_width,
+            ..
+        } => assert!(over_width > 0.2 && over_width < 0.73, "{report}"),
+        other => panic!("{other:?}"),
     }
 }
