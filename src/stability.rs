@@ -27,7 +27,6 @@ use serde::{Deserialize, Serialize};
 use spheroflow_systems::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
 use spheroflow_systems::contact::{ContactResults, OverlapContact};
 use spheroflow_systems::domain::Domain;
-use spheroflow_systems::fluid_grid::FluidGrid;
 use spheroflow_systems::gas_fields::{GasFields, GasSettings};
 use spheroflow_systems::neighbours::NeighbourList;
 use spheroflow_systems::particle_arrays::ParticleArrays;
@@ -42,10 +41,10 @@ const CHUNK: usize = 4096;
 pub struct GuardSpec {
     /// Largest overlap of a particle–particle or particle–wall contact over the particle width
     /// `2R`, in (0, 1]. Default 0.1: the runs of the settling and fluidisation benchmarks (Hooke
-    /// contacts, 10⁴ N/m, ≥ 10 steps per collision) never log more than 0.032 (`settle_small`:
-    /// rods dropped onto the bed), so 0.1 is three times the deepest overlap a resolved contact
-    /// reaches here, and an overlap beyond it means a collision the time step or the stiffness
-    /// does not resolve.
+    /// contacts, 10⁴ N/m, ≥ 10 steps per collision) never log more than 0.032 at their log times
+    /// (`settle_small`: rods dropped onto the bed), so 0.1 is three times the deepest overlap a
+    /// resolved contact reaches here, and an overlap beyond it means a collision the time step or
+    /// the stiffness does not resolve.
     #[serde(default = "default_max_overlap")]
     pub max_overlap: f64,
     /// Largest gas Courant number `C = Δt_gas Σ_a max|u_a| / h_a` of a cell, the maximum taken
@@ -53,8 +52,9 @@ pub struct GuardSpec {
     /// advanced by forward Euler with first-order upwind convection (`systems/src/vans.rs`),
     /// which makes the new face velocity a weighted mean of its old upwind neighbours, and so
     /// bounded, exactly while `C ≤ 1`; above it the shortest waves grow every step. The explicit
-    /// diffusion takes a further `2 ν Δt Σ 1/h_a²` of the margin, under 1 % of it for the gas of
-    /// the paper (ν = 1.5e-5 m²/s, Δt = 1e-4 s, h = 15 mm, eddy viscosity included).
+    /// diffusion takes a further `2 ν Δt Σ 1/h_a²` of the margin, which is small for a gas: 4e-5
+    /// for air in the paper's cells (ν = 1.5e-5 m²/s, Δt = 1e-4 s, h = 15 mm), 2e-3 more with an
+    /// eddy viscosity of 1e-3 Pa s, the order of the paper's k–ε inflow.
     #[serde(default = "default_max_cfl")]
     pub max_cfl: f64,
     /// Stop when the pressure solve of a gas step did not reach its tolerance within its
@@ -590,7 +590,7 @@ fn deepest_overlap(sim: &Simulation, limit: f64) -> Option<Failure> {
 
 /// The cell of largest Courant number (the first of equal ones) when it is above `limit`.
 fn courant(gas: &GasFields, time_step: f64, limit: f64) -> Option<Failure> {
-    let grid: &FluidGrid = &gas.grid;
+    let grid = &gas.grid;
     let h = grid.spacing;
     let [nx, ny, nz] = grid.dims;
     let [cx, cy, cz] = (time_step / h).to_array();
@@ -610,21 +610,23 @@ fn courant(gas: &GasFields, time_step: f64, limit: f64) -> Option<Failure> {
             }
         }
     }
-    let at @ [i, j, k] = grid.coords(cell);
-    // Per axis, the face velocity of larger magnitude of the cell's two faces normal to it.
-    let larger = |a: f64, b: f64| if b.abs() > a.abs() { b } else { a };
-    let velocity = DVec3::new(
-        larger(gas.u[gas.x_face(i, j, k)], gas.u[gas.x_face(i + 1, j, k)]),
-        larger(gas.v[gas.y_face(i, j, k)], gas.v[gas.y_face(i, j + 1, k)]),
-        larger(gas.w[gas.z_face(i, j, k)], gas.w[gas.z_face(i, j, k + 1)]),
-    );
-    (number > limit).then_some(Failure::Courant {
-        cell,
-        at,
-        velocity,
-        courant: number,
-        time_step,
-        spacing: h,
-        limit,
+    (number > limit).then(|| {
+        let at @ [i, j, k] = grid.coords(cell);
+        // Per axis, the face velocity of larger magnitude of the cell's two faces normal to it.
+        let larger = |a: f64, b: f64| if b.abs() > a.abs() { b } else { a };
+        let velocity = DVec3::new(
+            larger(gas.u[gas.x_face(i, j, k)], gas.u[gas.x_face(i + 1, j, k)]),
+            larger(gas.v[gas.y_face(i, j, k)], gas.v[gas.y_face(i, j + 1, k)]),
+            larger(gas.w[gas.z_face(i, j, k)], gas.w[gas.z_face(i, j, k + 1)]),
+        );
+        Failure::Courant {
+            cell,
+            at,
+            velocity,
+            courant: number,
+            time_step,
+            spacing: h,
+            limit,
+        }
     })
 }
