@@ -3,7 +3,7 @@
 //! upkeep costs beside the steps: writing a checkpoint and checking the stability guards.
 
 use crate::simulation::Simulation;
-use crate::stability::{GuardSpec, check_stability};
+use crate::stability::check_stability;
 use crate::validate::RunPlan;
 use anyhow::Result;
 use spheroflow_systems::contact::ContactResults;
@@ -250,7 +250,7 @@ fn upkeep(sim: &mut Simulation, step_seconds: f64) -> Result<Upkeep> {
     let checkpoint_seconds = median_seconds(3, || Ok(sim.checkpoint().write(&path)?))?;
     let checkpoint_bytes = std::fs::metadata(&path)?.len();
     std::fs::remove_dir_all(&dir)?;
-    let guards = GuardSpec::default();
+    let guards = sim.plan.scenario.guards;
     let guard_seconds = median_seconds(5, || Ok(check_stability(sim, &guards)?))?;
     Ok(Upkeep {
         checkpoint_bytes,

@@ -8,7 +8,7 @@ use crate::atomic::{remove_temporaries, write_atomic};
 use crate::checkpoint::Checkpoint;
 use crate::run_outputs::RunOutputs;
 use crate::simulation::Simulation;
-use crate::stability::{GuardSpec, Instability, check_stability};
+use crate::stability::{Instability, check_stability};
 use crate::validate::RunPlan;
 use crate::vtk::particles_vtp;
 use anyhow::{Context, Result};
@@ -182,7 +182,7 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
     let vtk_every = output.vtk_interval.map(|i| steps_in(i, dt));
     let checkpoint_every = output.checkpoint_interval.map(|i| steps_in(i, dt));
     let guard_every = plan.gas.as_ref().map_or(GUARD_INTERVAL_WITHOUT_GAS, |g| g.coupling.interval);
-    let guards = GuardSpec::default();
+    let guards = plan.scenario.guards;
     let rest_speed = plan.scenario.stop_when_at_rest;
     let replay_plan = plan.clone();
 
