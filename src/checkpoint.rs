@@ -62,9 +62,7 @@ impl ParticleRecord {
             self.hydro.lift,
             self.hydro.torque,
         ];
-        vectors.iter().all(|v| v.is_finite())
-            && self.orientation.is_finite()
-            && (self.orientation.length() - 1.0).abs() < 1e-9
+        vectors.iter().all(|v| v.is_finite()) && self.orientation.is_finite() && (self.orientation.length() - 1.0).abs() < 1e-9
     }
 }
 

@@ -319,7 +319,10 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
             checks.refuse(
                 field,
                 v,
-                format!("shorter than one time step ({} s): it would write at every step", scenario.time_step),
+                format!(
+                    "shorter than one time step ({} s): it would write at every step",
+                    scenario.time_step
+                ),
             );
         }
     }

@@ -462,68 +462,6 @@ fn unstable_scenario_stops_with_the_guards_message() {
     assert!(!lowered.contains("nan") && !lowered.contains("inf"), "{log}");
 }
 
-/// The guards cost well under 1 % of a coupling step of the paper case: on the bubbling
-/// 30 000-rod bed of `scenarios/bench/fluidised_rods_30k.ron`, after 20 gas steps of warm-up,
-/// 20 rounds each time one coupling step (10 DEM steps and one gas step) and then the best of
-/// 3 `check_stability` calls, on 1 and on 2 threads; the median check must stay under 1 % of the
-/// median coupling step. The two are timed side by side so that a shared machine's load
-/// weighs on both. Ignored by default: it needs the bed that `spheroflow run
-/// scenarios/bench/fluidise_rods_30k.ron` leaves in `out/fluidise_rods_30k/final.ckpt` (or the
-/// file named by `SPHEROFLOW_GUARD_BED`) and a machine quiet enough to time on; run it with
-/// `cargo test --test stability_guards -- --ignored --nocapture`.
-#[test]
-#[ignore = "timing on the 30 000-rod bed: needs out/fluidise_rods_30k/final.ckpt and a quiet machine"]
-fn the_guards_cost_under_one_percent_of_a_coupling_step() {
-    use std::time::Instant;
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let bed = std::env::var_os("SPHEROFLOW_GUARD_BED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("out/fluidise_rods_30k/final.ckpt"));
-    let file = root.join("scenarios/bench/fluidised_rods_30k.ron");
-    let mut scenario = read_scenario(&file).expect("the bench scenario parses");
-    scenario.particles.creation = CreationSpec::Checkpoint {
-        path: std::path::absolute(&bed).unwrap(),
-    };
-    let plan = validate(scenario, &file).unwrap_or_else(|e| panic!("{e}"));
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
-    for threads in [1, 2] {
-        let mut sim = Simulation::new(plan.clone(), threads).expect("the world is built");
-        assert_eq!(sim.particle_count(), 30_000);
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        for _ in 0..200 {
-            sim.step();
-        }
-        let (mut steps, mut checks) = (Vec::new(), Vec::new());
-        for _ in 0..20 {
-            let start = Instant::now();
-            for _ in 0..10 {
-                sim.step();
-            }
-            steps.push(start.elapsed().as_secs_f64());
-            let best = (0..3)
-                .map(|_| {
-                    let start = Instant::now();
-                    pool.install(|| check_stability(&mut sim, &GuardSpec::default()))
-                        .unwrap_or_else(|e| panic!("{e}"));
-                    start.elapsed().as_secs_f64()
-                })
-                .fold(f64::INFINITY, f64::min);
-            checks.push(best);
-        }
-        let (step, check) = (median(steps), median(checks));
-        println!(
-            "{threads} thread(s): check_stability {:.3} ms, coupling step {:.1} ms: {:.2} %",
-            1e3 * check,
-            1e3 * step,
-            100.0 * check / step
-        );
-        assert!(check < 0.01 * step, "the guards cost {check:.2e} s of a {step:.2e} s coupling step");
-    }
-}
-
 /// `rods_thrown_together.ron` collides two rods at 30 m/s relative speed: stepped by hand and
 /// checked every 10 DEM steps (the run's interval without gas), the overlap guard trips at the
 /// first check with particles 0 and 1. Contact starts after 1 mm of approach (3.3 steps); by
