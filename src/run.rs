@@ -110,7 +110,7 @@ pub enum RunStopped {
     },
     /// A stability guard failed.
     #[error(
-        "stability guard: {instability}\nthe last state that passed the guards (step {good_step}, t = {good_time:.6} s) is in {} (particles: {})",
+        "{instability}\nthe last state that passed the guards (step {good_step}, t = {good_time:.6} s) is in {} (particles: {})",
         last_good.display(),
         frame.display()
     )]
