@@ -251,10 +251,7 @@ impl SampleWriter {
             file: path.to_path_buf(),
             source,
         };
-        let record_bytes = header.record_bytes().ok_or_else(|| SampleFileError::CorruptHeader {
-            file: path.to_path_buf(),
-            reason: format!("{} particles make a record too long to address", header.particle_count),
-        })?;
+        let record_bytes = addressable_record_bytes(path, &header)?;
         write_atomic(path, &header.encode()).map_err(write_error)?;
         let file = OpenOptions::new().append(true).open(path).map_err(write_error)?;
         Ok(Self {
@@ -277,10 +274,7 @@ impl SampleWriter {
             file: path.to_path_buf(),
             source,
         };
-        let record_bytes = header.record_bytes().ok_or_else(|| SampleFileError::CorruptHeader {
-            file: path.to_path_buf(),
-            reason: format!("{} particles make a record too long to address", header.particle_count),
-        })?;
+        let record_bytes = addressable_record_bytes(path, &header)?;
         let mut file = OpenOptions::new().read(true).write(true).open(path).map_err(write_error)?;
         let length = file.metadata().map_err(write_error)?.len();
         let kept = HEADER_BYTES + records as u64 * record_bytes;
@@ -376,6 +370,14 @@ impl SampleWriter {
     }
 }
 
+/// The record length `header` gives, refused when it is too long to address.
+fn addressable_record_bytes(path: &Path, header: &SampleHeader) -> Result<u64, SampleFileError> {
+    header.record_bytes().ok_or_else(|| SampleFileError::CorruptHeader {
+        file: path.to_path_buf(),
+        reason: format!("{} particles make a record too long to address", header.particle_count),
+    })
+}
+
 /// `sample` as a record, into `buffer`.
 fn encode_record(sample: &Sample, buffer: &mut Vec<u8>) {
     buffer.clear();
@@ -446,10 +448,7 @@ impl SampleReader {
         let length = file.metadata().map_err(file_error)?.len();
         let mut input = BufReader::new(file);
         let header = read_header(&mut input, path, length)?;
-        let record_bytes = header.record_bytes().ok_or_else(|| SampleFileError::CorruptHeader {
-            file: path.to_path_buf(),
-            reason: format!("{} particles make a record too long to address", header.particle_count),
-        })?;
+        let record_bytes = addressable_record_bytes(path, &header)?;
         let whole = (length - HEADER_BYTES) / record_bytes;
         let rest = (length - HEADER_BYTES) % record_bytes;
         let mut times = Vec::new();
