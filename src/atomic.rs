@@ -54,12 +54,17 @@ fn write_checked(path: &Path, bytes: &[u8], verify: bool) -> std::io::Result<()>
     Ok(())
 }
 
-/// Remove the temporaries that killed writes left in `dir` (files ending in
-/// [`TEMPORARY_SUFFIX`]).
-pub fn remove_temporaries(dir: &Path) -> std::io::Result<()> {
-    for entry in std::fs::read_dir(dir)? {
+/// Remove the temporaries that killed writes left in `dir`: the files ending in
+/// [`TEMPORARY_SUFFIX`] whose names `ours` accepts (a folder that does not exist has none).
+pub fn remove_temporaries(dir: &Path, ours: impl Fn(&str) -> bool) -> std::io::Result<()> {
+    let entries = match std::fs::read_dir(dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        entries => entries?,
+    };
+    for entry in entries {
         let path = entry?.path();
-        if path.is_file() && path.to_string_lossy().ends_with(TEMPORARY_SUFFIX) {
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if path.is_file() && name.ends_with(TEMPORARY_SUFFIX) && ours(&name) {
             std::fs::remove_file(&path)?;
         }
     }

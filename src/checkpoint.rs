@@ -106,6 +106,8 @@ pub struct RunProgress {
     pub samples: u64,
     /// The analyses made as the run sampled, when it makes them.
     pub analysis: Option<RunAnalysis>,
+    /// The run ended because the bed came to rest (a final checkpoint): it is finished.
+    pub came_to_rest: bool,
 }
 
 /// Why a checkpoint could not be read or written.

@@ -15,13 +15,14 @@ use std::path::{Path, PathBuf};
 /// run's scenario and no checkpoint yet starts afresh ([`Start::Fresh`]).
 pub fn resume_point(plan: &RunPlan, path: &Path) -> Result<(PathBuf, Start)> {
     let (folder, file) = if path.is_file() {
-        let parent = path.parent().unwrap_or(Path::new("."));
+        let here = |p: Option<&Path>| p.filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+        let parent = here(path.parent());
         let folder = if parent.file_name().is_some_and(|n| n == KEPT_CHECKPOINTS) {
-            parent.parent().unwrap_or(Path::new("."))
+            here(parent.parent())
         } else {
             parent
         };
-        (folder.to_path_buf(), Some(path.to_path_buf()))
+        (folder, Some(path.to_path_buf()))
     } else if path.is_dir() {
         (path.to_path_buf(), None)
     } else {

@@ -4,9 +4,11 @@
 //! whole at every moment, so a run that stops midway keeps what it wrote, and a run continued from
 //! a checkpoint (`--resume`) writes bit for bit what the uninterrupted run would have.
 
-use crate::atomic::{remove_temporaries, write_atomic};
+use crate::atomic::{TEMPORARY_SUFFIX, remove_temporaries, write_atomic};
 use crate::checkpoint::Checkpoint;
+use crate::run_outputs::LOG_FILE;
 use crate::run_outputs::RunOutputs;
+use crate::sample_file::SAMPLES_FILE;
 use crate::simulation::Simulation;
 use crate::stability::{Instability, check_stability};
 use crate::validate::RunPlan;
@@ -109,22 +111,12 @@ pub enum RunStopped {
         folder: PathBuf,
     },
     /// A stability guard failed.
-    #[error(
-        "{instability}\nthe last state that passed the guards (step {good_step}, t = {good_time:.6} s) is in {} (particles: {})",
-        last_good.display(),
-        frame.display()
-    )]
+    #[error("{instability}\n{left}")]
     Unstable {
         /// What failed.
         instability: Instability,
-        /// Step of the last state that passed.
-        good_step: u64,
-        /// Its simulated time (s).
-        good_time: f64,
-        /// Its checkpoint.
-        last_good: PathBuf,
-        /// Its particle frame.
-        frame: PathBuf,
+        /// Where the last state that passed the guards was written, or why it could not be.
+        left: String,
     },
 }
 
@@ -154,10 +146,11 @@ pub fn run(plan: RunPlan, out: &Path, threads: usize, progress: bool) -> Result<
     run_with(plan, out, &options, Start::Fresh)
 }
 
-/// The last checkpoint a run holds in memory: the state a failed guard replays from.
+/// The last checkpoint a run holds in memory, the state a failed guard replays from, and its
+/// file.
 struct LastCheckpoint {
     checkpoint: Option<Checkpoint>,
-    step: Option<u64>,
+    path: Option<PathBuf>,
 }
 
 /// Run `plan` into `out` from `start`.
@@ -173,7 +166,9 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
     std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))?;
     let resolved = ron::ser::to_string_pretty(&plan.scenario, ron::ser::PrettyConfig::default()).context("cannot encode the scenario")?;
     write_atomic(&out.join(SCENARIO_FILE), resolved.as_bytes()).with_context(|| format!("cannot write into {}", out.display()))?;
-    remove_temporaries(out).with_context(|| format!("cannot clear unfinished writes in {}", out.display()))?;
+    for dir in [out.to_path_buf(), out.join(KEPT_CHECKPOINTS)] {
+        remove_temporaries(&dir, is_run_file).with_context(|| format!("cannot clear unfinished writes in {}", dir.display()))?;
+    }
 
     let steps = plan.steps;
     let dt = plan.scenario.time_step;
@@ -186,9 +181,14 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
     let rest_speed = plan.scenario.stop_when_at_rest;
     let replay_plan = plan.clone();
 
-    let (mut sim, mut outputs, mut last) = match start {
+    let (mut sim, mut outputs, mut last, mut came_to_rest) = match start {
         Start::Fresh => {
+            remove_checkpoints(out)?;
             let mut sim = Simulation::new(plan, options.threads)?;
+            if let Err(instability) = check_stability(&mut sim, &guards) {
+                let left = "the initial state fails the guards: nothing was run".to_string();
+                return Err(RunStopped::Unstable { instability, left }.into());
+            }
             let n = sim.particle_count();
             let mut outputs = RunOutputs::create(out, &sim.plan, n)?;
             outputs.sample(&mut sim)?;
@@ -197,9 +197,9 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
             }
             let last = LastCheckpoint {
                 checkpoint: None,
-                step: None,
+                path: None,
             };
-            (sim, outputs, last)
+            (sim, outputs, last, false)
         }
         Start::Resume { checkpoint, path } => {
             let progress = checkpoint.progress.clone().with_context(|| {
@@ -208,15 +208,15 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
                     path.display()
                 )
             })?;
-            let step = checkpoint.step;
+            let at_rest = progress.came_to_rest;
             let mut sim = Simulation::resume(plan, (*checkpoint).clone(), &path, options.threads)?;
             let n = sim.particle_count();
             let outputs = RunOutputs::resume(out, &sim.plan, n, progress)?;
             let last = LastCheckpoint {
                 checkpoint: Some(*checkpoint),
-                step: Some(step),
+                path: Some(path),
             };
-            (sim, outputs, last)
+            (sim, outputs, last, at_rest)
         }
     };
     let n = sim.particle_count() as u64;
@@ -232,13 +232,16 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
             .expect("valid template"),
     );
     let clock = Instant::now();
-    let mut came_to_rest = false;
     let mut good_step = first_step;
     for step in first_step + 1..=steps {
+        if came_to_rest {
+            // Continued from the checkpoint of a run that ended at rest: it is finished.
+            break;
+        }
         if let Some(signal) = options.stop.as_ref().map(|s| s.load(Ordering::SeqCst)).filter(|&s| s != 0) {
             bar.finish_and_clear();
             let path = out.join(CHECKPOINT_FILE);
-            write_checkpoint(&mut sim, &mut outputs, out, false, &mut last).map_err(|e| output_failed(e, out, &last))?;
+            write_checkpoint(&mut sim, &mut outputs, out, false, &mut last).map_err(|e| output_failed(e, &last))?;
             return Err(RunStopped::Interrupted {
                 signal,
                 step: sim.step_count(),
@@ -250,7 +253,7 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
         }
         sim.step();
         if step % log_every == 0 || step == steps {
-            let line = outputs.log(&mut sim).map_err(|e| output_failed(e, out, &last))?;
+            let line = outputs.log(&mut sim).map_err(|e| output_failed(e, &last))?;
             let elapsed = clock.elapsed().as_secs_f64();
             bar.set_position(step - first_step);
             bar.set_message(format!(
@@ -263,20 +266,24 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
                 came_to_rest = true;
             }
         }
-        outputs.sample(&mut sim).map_err(|e| output_failed(e, out, &last))?;
+        outputs.sample(&mut sim).map_err(|e| output_failed(e, &last))?;
         if vtk_every.is_some_and(|e| step % e == 0) || (vtk_every.is_some() && came_to_rest) {
-            outputs.frame(&mut sim).map_err(|e| output_failed(e, out, &last))?;
+            outputs.frame(&mut sim).map_err(|e| output_failed(e, &last))?;
         }
         let checkpoint_due = checkpoint_every.is_some_and(|e| step % e == 0) && step < steps && !came_to_rest;
         if step % guard_every == 0 || checkpoint_due || step == steps || came_to_rest {
             if let Err(instability) = check_stability(&mut sim, &guards) {
                 bar.finish_and_clear();
-                return Err(last_good(replay_plan, &last, good_step, options.threads, out, instability)?.into());
+                let left = match last_good(replay_plan, &last, good_step, options.threads, out) {
+                    Ok(left) => left,
+                    Err(e) => format!("the last state that passed the guards (step {good_step}) could not be written: {e:#}"),
+                };
+                return Err(RunStopped::Unstable { instability, left }.into());
             }
             good_step = step;
         }
         if checkpoint_due {
-            write_checkpoint(&mut sim, &mut outputs, out, output.keep_checkpoints, &mut last).map_err(|e| output_failed(e, out, &last))?;
+            write_checkpoint(&mut sim, &mut outputs, out, output.keep_checkpoints, &mut last).map_err(|e| output_failed(e, &last))?;
         }
         if came_to_rest {
             break;
@@ -286,9 +293,13 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
     let wall_seconds = clock.elapsed().as_secs_f64();
     let taken = sim.step_count() - first_step;
     let mut checkpoint = sim.checkpoint();
-    checkpoint.progress = Some(outputs.progress());
-    outputs.finish().map_err(|e| output_failed(e, out, &last))?;
-    checkpoint.write(&out.join(FINAL_CHECKPOINT))?;
+    let mut progress = outputs.progress();
+    progress.came_to_rest = came_to_rest;
+    checkpoint.progress = Some(progress);
+    outputs.finish().map_err(|e| output_failed(e, &last))?;
+    checkpoint
+        .write(&out.join(FINAL_CHECKPOINT))
+        .map_err(|e| output_failed(e.into(), &last))?;
     // The final checkpoint supersedes the last interval one.
     match std::fs::remove_file(out.join(CHECKPOINT_FILE)) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
@@ -313,15 +324,55 @@ fn write_checkpoint(sim: &mut Simulation, outputs: &mut RunOutputs, out: &Path, 
     outputs.sync()?;
     let mut checkpoint = sim.checkpoint();
     checkpoint.progress = Some(outputs.progress());
-    checkpoint.write(&out.join(CHECKPOINT_FILE))?;
+    let path = out.join(CHECKPOINT_FILE);
+    checkpoint.write(&path)?;
+    let step = checkpoint.step;
+    last.path = Some(path);
+    let checkpoint = last.checkpoint.insert(checkpoint);
     if keep {
         let dir = out.join(KEPT_CHECKPOINTS);
         std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        checkpoint.write(&dir.join(kept_checkpoint_name(checkpoint.step)))?;
+        checkpoint.write(&dir.join(kept_checkpoint_name(step)))?;
     }
-    last.step = Some(checkpoint.step);
-    last.checkpoint = Some(checkpoint);
     Ok(())
+}
+
+/// Remove the checkpoints an earlier run left in `out` (interval, final, kept, last good), so that
+/// a fresh run's folder never pairs its outputs with another run's state.
+fn remove_checkpoints(out: &Path) -> Result<()> {
+    for name in [CHECKPOINT_FILE, FINAL_CHECKPOINT, LAST_GOOD_CHECKPOINT, LAST_GOOD_FRAME] {
+        let path = out.join(name);
+        match std::fs::remove_file(&path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(e).with_context(|| format!("cannot remove the old {}", path.display()));
+            }
+            _ => {}
+        }
+    }
+    let kept = out.join(KEPT_CHECKPOINTS);
+    if kept.is_dir() {
+        std::fs::remove_dir_all(&kept).with_context(|| format!("cannot remove the old {}", kept.display()))?;
+    }
+    Ok(())
+}
+
+/// Whether `name` is a file a run writes into its output folder, or the temporary of one.
+pub fn is_run_file(name: &str) -> bool {
+    let name = name.strip_suffix(TEMPORARY_SUFFIX).unwrap_or(name);
+    matches!(
+        name,
+        SCENARIO_FILE
+            | LOG_FILE
+            | "particles.pvd"
+            | "gas.pvd"
+            | FINAL_CHECKPOINT
+            | CHECKPOINT_FILE
+            | LAST_GOOD_CHECKPOINT
+            | LAST_GOOD_FRAME
+            | SAMPLES_FILE
+    ) || (name.starts_with("particles_") && name.ends_with(".vtp"))
+        || (name.starts_with("gas_") && name.ends_with(".vti"))
+        || (name.starts_with("step_") && name.ends_with(".ckpt"))
 }
 
 /// File name of the kept checkpoint of `step`.
@@ -330,31 +381,24 @@ pub fn kept_checkpoint_name(step: u64) -> String {
 }
 
 /// An output that could not be written, with what the run leaves behind.
-fn output_failed(e: anyhow::Error, out: &Path, last: &LastCheckpoint) -> anyhow::Error {
-    let left = match last.step {
-        Some(step) => format!(
-            "the run stopped; its last checkpoint, of step {step}, is intact in {}",
-            out.join(CHECKPOINT_FILE).display()
+fn output_failed(e: anyhow::Error, last: &LastCheckpoint) -> anyhow::Error {
+    let left = match (&last.checkpoint, &last.path) {
+        (Some(c), Some(path)) => format!(
+            "the run stopped; its last checkpoint, of step {}, is intact in {}",
+            c.step,
+            path.display()
         ),
-        None => "the run stopped before its first checkpoint".to_string(),
+        _ => "the run stopped before its first checkpoint".to_string(),
     };
     e.context(left)
 }
 
 /// Make the state of `good_step` again by replaying `plan` from the last checkpoint (or from the
-/// start), write it as [`LAST_GOOD_CHECKPOINT`] and [`LAST_GOOD_FRAME`] in `out`, and return the
-/// stop it explains.
-fn last_good(
-    plan: RunPlan,
-    last: &LastCheckpoint,
-    good_step: u64,
-    threads: usize,
-    out: &Path,
-    instability: Instability,
-) -> Result<RunStopped> {
-    let mut sim = match &last.checkpoint {
-        Some(c) => Simulation::resume(plan, c.clone(), &out.join(CHECKPOINT_FILE), threads)?,
-        None => Simulation::new(plan, threads)?,
+/// start), write it as [`LAST_GOOD_CHECKPOINT`] and [`LAST_GOOD_FRAME`] in `out`, and say where.
+fn last_good(plan: RunPlan, last: &LastCheckpoint, good_step: u64, threads: usize, out: &Path) -> Result<String> {
+    let mut sim = match (&last.checkpoint, &last.path) {
+        (Some(c), Some(path)) => Simulation::resume(plan, c.clone(), path, threads)?,
+        _ => Simulation::new(plan, threads)?,
     };
     while sim.step_count() < good_step {
         sim.step();
@@ -362,13 +406,12 @@ fn last_good(
     let (last_good, frame) = (out.join(LAST_GOOD_CHECKPOINT), out.join(LAST_GOOD_FRAME));
     sim.checkpoint().write(&last_good)?;
     write_atomic(&frame, particles_vtp(&sim.snapshot()).as_bytes()).with_context(|| format!("cannot write {}", frame.display()))?;
-    Ok(RunStopped::Unstable {
-        instability,
-        good_step,
-        good_time: sim.time(),
-        last_good,
-        frame,
-    })
+    Ok(format!(
+        "the last state that passed the guards (step {good_step}, t = {:.6} s) is in {} (particles: {})",
+        sim.time(),
+        last_good.display(),
+        frame.display()
+    ))
 }
 
 /// The default output folder of a scenario: `out/<file stem>`.

@@ -119,7 +119,11 @@ impl RunLog {
             ));
         }
         line.push('\n');
-        self.file.write_all(line.as_bytes())?;
+        if let Err(e) = self.file.write_all(line.as_bytes()) {
+            // Best effort: cut a partly written line off again, so the log stays whole.
+            let _ = self.file.set_len(self.length);
+            return Err(e);
+        }
         self.length += line.len() as u64;
         Ok(())
     }

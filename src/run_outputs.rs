@@ -12,7 +12,7 @@ use crate::sample_file::{SAMPLES_FILE, SampleHeader, SampleWriter};
 use crate::simulation::{Simulation, pressure_drop};
 use crate::validate::{RunPlan, SamplingPlan};
 use crate::vtk::{Collection, gas_vti, particles_vtp};
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use spheroflow_systems::contact::ContactResults;
 use spheroflow_systems::gas_fields::{GasFields, GasSettings};
 use spheroflow_systems::neighbours::NeighbourList;
@@ -45,13 +45,7 @@ impl RunOutputs {
             }
             _ => {}
         }
-        let analysis = match (&plan.sampling, &plan.gas) {
-            (Some(_), Some(_)) => Some(RunAnalysis::new(
-                AnalysisGrid::of_scenario(&plan.scenario, None)?,
-                &AnalysisOptions::default(),
-            )),
-            _ => None,
-        };
+        let analysis = new_analysis(plan)?;
         let samples = plan
             .sampling
             .map(|s| SampleWriter::create(&samples_path, sample_header(plan, s, particles)).map(|writer| (s, writer)))
@@ -70,6 +64,15 @@ impl RunOutputs {
     /// samples are cut back to what they held then and continue from there, the collections
     /// list the frames written by then, the analyses continue from their running sums.
     pub fn resume(out: &Path, plan: &RunPlan, particles: usize, progress: RunProgress) -> Result<Self> {
+        let expected = new_analysis(plan)?;
+        let fits = match (&progress.analysis, &expected) {
+            (Some(saved), Some(fresh)) => saved.same_layout(fresh),
+            (None, None) => true,
+            _ => false,
+        };
+        if !fits {
+            bail!("the checkpoint's analyses do not belong to this scenario's sampling and gas grid");
+        }
         let samples = plan
             .sampling
             .map(|s| {
@@ -96,6 +99,7 @@ impl RunOutputs {
             gas_frames: self.gas_frames.frames().to_vec(),
             samples: self.samples.as_ref().map_or(0, |(_, w)| w.records() as u64),
             analysis: self.analysis.clone(),
+            came_to_rest: false,
         }
     }
 
@@ -147,6 +151,7 @@ impl RunOutputs {
 
     /// Close the samples and write the analyses made as the run sampled.
     pub fn finish(self) -> Result<()> {
+        self.log.sync().with_context(|| format!("cannot write {LOG_FILE}"))?;
         if let Some((_, writer)) = self.samples {
             writer.finish()?;
         }
@@ -155,6 +160,17 @@ impl RunOutputs {
         }
         Ok(())
     }
+}
+
+/// The analyses a run of `plan` makes as it samples: with sampling and gas, on the gas grid.
+fn new_analysis(plan: &RunPlan) -> Result<Option<RunAnalysis>> {
+    Ok(match (&plan.sampling, &plan.gas) {
+        (Some(_), Some(_)) => Some(RunAnalysis::new(
+            AnalysisGrid::of_scenario(&plan.scenario, None)?,
+            &AnalysisOptions::default(),
+        )),
+        _ => None,
+    })
 }
 
 /// The header of the sample file of the run of `plan` sampled at `sampling`.

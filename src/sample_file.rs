@@ -277,14 +277,14 @@ impl SampleWriter {
         let record_bytes = addressable_record_bytes(path, &header)?;
         let mut file = OpenOptions::new().read(true).write(true).open(path).map_err(write_error)?;
         let length = file.metadata().map_err(write_error)?.len();
-        let kept = HEADER_BYTES + records as u64 * record_bytes;
-        if length < kept {
+        let kept = (records as u64).checked_mul(record_bytes).and_then(|b| b.checked_add(HEADER_BYTES));
+        let Some(kept) = kept.filter(|&k| k <= length) else {
             return Err(SampleFileError::FewerSamplesThanCheckpoint {
                 file: path.to_path_buf(),
                 records,
                 length,
             });
-        }
+        };
         let mut stored = vec![0u8; HEADER_BYTES as usize];
         file.read_exact(&mut stored).map_err(write_error)?;
         if stored != header.encode() {

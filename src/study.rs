@@ -22,12 +22,7 @@ use crate::error::{Problem, ScenarioError};
 use crate::key_settings::{KeySettings, resolved_text, set_keys};
 use crate::parse::read_scenario;
 use crate::resume::resume_point;
-use crate::run::{
-    CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, LAST_GOOD_CHECKPOINT, LAST_GOOD_FRAME, RunOptions, RunSummary, SCENARIO_FILE,
-    Start, run_with,
-};
-use crate::run_outputs::LOG_FILE;
-use crate::sample_file::SAMPLES_FILE;
+use crate::run::{FINAL_CHECKPOINT, KEPT_CHECKPOINTS, RunOptions, RunSummary, Start, is_run_file, run_with};
 use crate::scenario::{CreationSpec, Scenario};
 use crate::validate::{RunPlan, validate};
 use anyhow::{Context, Result, bail};
@@ -434,24 +429,10 @@ fn status(folder: &Path, hash: u64, needs_checkpoint: bool) -> Status {
     }
 }
 
-/// Files a run writes into its folder (and `done.ron`); an interrupted run's folder holds only these
-/// (and the folders of its analyses and kept checkpoints).
+/// Files a run writes into its folder (see [`is_run_file`]), and `done.ron`; an interrupted
+/// run's folder holds only these (and the folders of its analyses and kept checkpoints).
 fn written_by_a_run(name: &str) -> bool {
-    matches!(
-        name,
-        SCENARIO_FILE
-            | LOG_FILE
-            | "particles.pvd"
-            | "gas.pvd"
-            | FINAL_CHECKPOINT
-            | CHECKPOINT_FILE
-            | LAST_GOOD_CHECKPOINT
-            | LAST_GOOD_FRAME
-            | DONE_MARKER
-            | SAMPLES_FILE
-    ) || (name.starts_with("particles_") && name.ends_with(".vtp"))
-        || (name.starts_with("gas_") && name.ends_with(".vti"))
-        || name.ends_with(".tmp")
+    name == DONE_MARKER || is_run_file(name)
 }
 
 /// Empty the folder of an interrupted run, refusing to touch a folder holding anything else.
@@ -504,12 +485,23 @@ fn marker_of(summary: &RunSummary, plan_time_step: f64, scenario_hash: u64, bed_
     }
 }
 
-/// Run `plan` into `folder` and write its marker: continued from the folder's checkpoint when
-/// an interrupted run of the same scenario left one (see [`resume_point`]), else afresh in the
-/// cleared folder.
-fn run_into(plan: RunPlan, folder: &Path, threads: usize, progress: bool, hash: u64, bed_state_hash: Option<u64>) -> Result<DoneMarker> {
-    let start = match resume_point(&plan, folder) {
-        Ok((_, start @ Start::Resume { .. })) => start,
+/// Run `plan` into `folder` and write its marker: with `may_resume`, continued from the
+/// folder's checkpoint when an interrupted run of the same scenario left one that is not past
+/// its end (see [`resume_point`]), else afresh in the cleared folder.
+fn run_into(
+    plan: RunPlan,
+    folder: &Path,
+    threads: usize,
+    progress: bool,
+    hash: u64,
+    bed_state_hash: Option<u64>,
+    may_resume: bool,
+) -> Result<DoneMarker> {
+    let resumable = if may_resume { resume_point(&plan, folder).ok() } else { None };
+    let start = match resumable {
+        Some((_, start @ Start::Resume { .. })) if matches!(&start, Start::Resume { checkpoint, .. } if checkpoint.step <= plan.steps) => {
+            start
+        }
         _ => {
             clear_run_folder(folder)?;
             Start::Fresh
@@ -588,6 +580,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
                 options.progress,
                 study.bed_hash,
                 None,
+                true,
             )
             .with_context(|| format!("study {}: the bed failed", study.file.display()))?;
             eprintln!("study: bed finished in {:.1} s", start.elapsed().as_secs_f64());
@@ -610,6 +603,9 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
         ))
         .into());
     }
+    // A case interrupted before this invocation started from the bed there was then; when the
+    // bed is made again now, it starts again from the new one.
+    let bed_kept = matches!(bed, Outcome::Skipped(_));
     let mut pending = Vec::new();
     for (index, (case, status)) in study.cases.iter().zip(&statuses).enumerate() {
         if matches!(status, Status::Pending) {
@@ -642,7 +638,15 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
                     let case = &study.cases[index];
                     eprintln!("study: {} started", case.name);
                     let start = Instant::now();
-                    let outcome = match run_into(plan, &study.case_folder(&case.name), threads, progress, case.hash, Some(bed_state)) {
+                    let outcome = match run_into(
+                        plan,
+                        &study.case_folder(&case.name),
+                        threads,
+                        progress,
+                        case.hash,
+                        Some(bed_state),
+                        bed_kept,
+                    ) {
                         Ok(marker) => {
                             eprintln!("study: {} finished in {:.1} s", case.name, start.elapsed().as_secs_f64());
                             Outcome::Ran(marker)

@@ -309,6 +309,7 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
     for (field, interval) in [
         ("output.log_interval", Some(scenario.output.log_interval)),
         ("output.vtk_interval", scenario.output.vtk_interval),
+        ("output.checkpoint_interval", scenario.output.checkpoint_interval),
     ] {
         if let Some(v) = interval
             && dt_ok
@@ -330,11 +331,8 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
     if let Some(v) = scenario.output.vtk_interval {
         checks.positive("output.vtk_interval", v);
     }
-    if let Some(v) = scenario.output.checkpoint_interval
-        && checks.positive("output.checkpoint_interval", v)
-        && dt_ok
-    {
-        checks.whole_steps("output.checkpoint_interval", v, scenario.time_step);
+    if let Some(v) = scenario.output.checkpoint_interval {
+        checks.positive("output.checkpoint_interval", v);
     }
     check_guards(&mut checks, &scenario.guards);
     let sampling = scenario

@@ -657,11 +657,11 @@ bad_input! {
     )]);
     /// A checkpoint every 0 s.
     checkpoint_interval_zero => Expect::Invalid(&[refused("output.checkpoint_interval", "0", &["must be a finite number > 0"])]);
-    /// A checkpoint every 2.5 DEM steps: checkpoints must fall on steps.
-    checkpoint_interval_not_whole_steps => Expect::Invalid(&[refused(
+    /// A checkpoint every tenth of a time step would be a checkpoint at every step.
+    checkpoint_interval_below_time_step => Expect::Invalid(&[refused(
         "output.checkpoint_interval",
-        "0.000025",
-        &["must be a whole number of DEM steps (0.00001 s): it is 2.5", "of them"],
+        "0.000001",
+        &["shorter than one time step (0.00001 s)"],
     )]);
     /// A log line every tenth of a time step would be a line at every step.
     log_interval_below_time_step => Expect::Invalid(&[refused(
@@ -827,6 +827,20 @@ impl CheckpointCase {
     fn run(&self) -> Outcome {
         run_cmd(&self.scenario, &self.dir.path().join("out"))
     }
+}
+
+/// Checkpoints fall on the nearest whole step: the default interval (0.1 s) is accepted with a
+/// time step it is not a whole number of (6 666.67 steps of 1.5e-5 s), as with any interval of
+/// at least one step.
+#[test]
+fn the_default_checkpoint_interval_fits_any_time_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("odd_time_step.ron");
+    let text = std::fs::read_to_string(case_file("control_valid.ron")).unwrap();
+    assert!(text.contains("time_step: 1.0e-5"));
+    std::fs::write(&path, text.replace("time_step: 1.0e-5", "time_step: 1.5e-5")).unwrap();
+    let plan = load(&path).unwrap_or_else(|e| panic!("refused: {e}"));
+    assert_eq!(plan.scenario.output.checkpoint_interval, Some(0.1));
 }
 
 /// The checkpoint control: the scenario of `checkpoint_other_density.ron` with the checkpoint's

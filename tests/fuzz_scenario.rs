@@ -27,6 +27,7 @@
 use proptest::prelude::*;
 use proptest::sample::{Index, select};
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
+use spheroflow::checkpoint::Checkpoint;
 use spheroflow::error::ScenarioError;
 use spheroflow::key_settings::{KeySettings, set_keys};
 use spheroflow::parse::{parse_scenario, read_scenario};
@@ -670,17 +671,7 @@ static CHECKPOINT_SCENARIO: LazyLock<String> =
 /// 0.05 s, until they lie on the floor and on each other, so that it holds contact histories.
 static CHECKPOINT: LazyLock<Vec<u8>> = LazyLock::new(|| {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("control.ron");
-    std::fs::write(
-        &path,
-        SCENARIO_SEEDS[0]
-            .replace("(0.06, 0.06, 0.40)", "(0.06, 0.06, 0.015)")
-            .replace("count: 100", "count: 60"),
-    )
-    .unwrap();
-    let plan = read_scenario(&path)
-        .and_then(|s| validate(s, &path))
-        .expect("the checkpoint's scenario is valid");
+    let plan = checkpoint_plan(dir.path());
     let mut sim = Simulation::new(plan, 1).expect("the checkpoint's world is built");
     for _ in 0..5000 {
         sim.step();
@@ -689,6 +680,18 @@ static CHECKPOINT: LazyLock<Vec<u8>> = LazyLock::new(|| {
     sim.checkpoint().write(&file).expect("the checkpoint is written");
     std::fs::read(file).unwrap()
 });
+
+/// The scenario that writes [`CHECKPOINT`] (60 rods in a 15 mm layer), run to 0.1 s so that a
+/// run continued from the checkpoint has steps left.
+fn checkpoint_plan(dir: &Path) -> RunPlan {
+    let path = dir.join("control.ron");
+    let text = SCENARIO_SEEDS[0]
+        .replace("(0.06, 0.06, 0.40)", "(0.06, 0.06, 0.015)")
+        .replace("count: 100", "count: 60");
+    let mut scenario = parse_scenario(&text, &path).expect("the checkpoint's scenario parses");
+    scenario.end_time = 0.1;
+    validate(scenario, &path).expect("the checkpoint's scenario is valid")
+}
 
 /// `payload` behind a header that matches it (length and CRC), so that the decoder and the
 /// checks after it see the mutated bytes instead of a checksum mismatch.
@@ -741,7 +744,8 @@ proptest! {
     #![proptest_config(config(1000))]
 
     /// A checkpoint whose payload is mutated behind a valid header (length and CRC recomputed) is
-    /// decoded or refused, and one accepted starts a run of two steps, without a panic.
+    /// decoded or refused, and one accepted starts a run of two steps, without a panic: a new run
+    /// from its particles, and the run that wrote it continued from it (`--resume`).
     #[test]
     fn mutated_checkpoints_do_not_panic(mutations in proptest::collection::vec(payload_mutation(), 1..=3)) {
         let mut payload = CHECKPOINT[CHECKPOINT_HEADER..].to_vec();
@@ -764,6 +768,13 @@ proptest! {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("bed.ckpt"), with_header(&payload)).unwrap();
         exercise_scenario(dir.path(), CHECKPOINT_SCENARIO.as_bytes());
+        let file = dir.path().join("bed.ckpt");
+        if let Ok(checkpoint) = Checkpoint::read(&file)
+            && let Ok(mut sim) = Simulation::resume(checkpoint_plan(dir.path()), checkpoint, &file, 1)
+        {
+            sim.step();
+            sim.step();
+        }
     }
 }
 

@@ -106,9 +106,28 @@ fn assert_same_outputs(a: &Path, b: &Path) {
 
 /// The uninterrupted run of `scenario` into `dir/run` on 2 threads, and its hash.
 fn reference(scenario: &Path, dir: &Path) -> (PathBuf, String) {
+    let (out, hash, _) = timed_reference(scenario, dir);
+    (out, hash)
+}
+
+/// [`reference`], with its wall time.
+fn timed_reference(scenario: &Path, dir: &Path) -> (PathBuf, String, Duration) {
     let out = dir.join("run");
+    let start = std::time::Instant::now();
     let output = run(scenario, &["--out", out.to_str().unwrap(), "--threads", "2"]);
-    (out, hash_of(&output))
+    (out, hash_of(&output), start.elapsed())
+}
+
+/// Wait until the run writing `out` has logged `lines` lines after its header (it is stepping,
+/// so its signal handlers are in place), or has ended.
+fn wait_for_log(out: &Path, lines: usize, child: &mut std::process::Child) {
+    while child.try_wait().unwrap().is_none() {
+        let logged = std::fs::read_to_string(out.join("log.csv")).map_or(0, |t| t.lines().count());
+        if logged > lines {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
 }
 
 /// What a killed run left in `out` is whole: each file a run writes parses completely (the
@@ -161,16 +180,20 @@ fn delays(count: usize, lo: u64, hi: u64) -> Vec<u64> {
 fn runs_killed_at_random_moments_resume_to_the_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = write_scenario(dir.path(), &scenario(0.3, 0.002, false));
-    let (reference, expected) = reference(&scenario, &dir.path().join("reference"));
+    let (reference, expected, wall) = timed_reference(&scenario, &dir.path().join("reference"));
+    // Delays between 3 % and 12 % of the reference's wall time: twelve of them add up to less
+    // than the single-threaded runs need, on a fast machine as on a slow one, so the run is
+    // still going at nearly every kill.
+    let wall_ms = wall.as_millis() as u64;
     let out = dir.path().join("killed").join("run");
     let mut kills = 0;
-    for (attempt, delay) in delays(12, 150, 500).into_iter().enumerate() {
+    for delay in delays(12, (wall_ms * 3 / 100).max(20), (wall_ms * 12 / 100).max(40)) {
         let mut command = binary();
         command.arg("run").arg(&scenario);
-        if attempt == 0 {
-            command.arg("--out").arg(&out);
-        } else {
+        if out.join("scenario.ron").is_file() {
             command.arg("--resume").arg(&out);
+        } else {
+            command.arg("--out").arg(&out);
         }
         let mut child = command
             .args(["--threads", "1"])
@@ -179,19 +202,20 @@ fn runs_killed_at_random_moments_resume_to_the_uninterrupted_run() {
             .spawn()
             .unwrap();
         std::thread::sleep(Duration::from_millis(delay));
-        let finished = child.try_wait().unwrap().is_some();
-        if !finished {
+        let finished = child.try_wait().unwrap();
+        if finished.is_none() {
             child.kill().unwrap();
             kills += 1;
         }
         child.wait().unwrap();
         assert_whole(&out);
-        if finished {
+        if let Some(status) = finished {
+            assert!(status.success(), "a run ended by itself with {status}");
             break;
         }
     }
     assert!(
-        kills >= 6,
+        kills >= 8,
         "only {kills} runs were still going when killed: the test kills too late"
     );
     let resumed = run(&scenario, &["--resume", out.to_str().unwrap(), "--threads", "1"]);
@@ -224,6 +248,21 @@ fn a_run_continued_from_each_kept_checkpoint_ends_as_the_uninterrupted_run() {
         let checkpoint = copy.join(KEPT_CHECKPOINTS).join(kept_checkpoint_name(step));
         std::fs::create_dir_all(checkpoint.parent().unwrap()).unwrap();
         std::fs::copy(&source, &checkpoint).unwrap();
+        // Remove what only a run past `step` writes, so the continued run must write it again.
+        std::fs::remove_file(copy.join(FINAL_CHECKPOINT)).unwrap();
+        std::fs::remove_dir_all(copy.join("analysis")).unwrap();
+        for entry in std::fs::read_dir(&copy).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            let frame_step = name
+                .strip_prefix("particles_")
+                .or_else(|| name.strip_prefix("gas_"))
+                .and_then(|rest| rest.split('.').next())
+                .and_then(|n| n.parse::<u64>().ok());
+            if frame_step.is_some_and(|s| s > step) {
+                std::fs::remove_file(&path).unwrap();
+            }
+        }
         let resumed = run(&scenario, &["--resume", checkpoint.to_str().unwrap(), "--threads", "1"]);
         assert_eq!(hash_of(&resumed), expected, "continued from step {step}");
         assert_same_outputs(&reference, &copy);
@@ -233,10 +272,20 @@ fn a_run_continued_from_each_kept_checkpoint_ends_as_the_uninterrupted_run() {
 #[test]
 fn sigterm_stops_with_a_checkpoint_that_resumes_to_the_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();
-    let scenario = write_scenario(dir.path(), &scenario(0.08, 1.0, false));
+    let text = scenario(0.3, 1.0, false);
+    let scenario = write_scenario(dir.path(), &text);
     let (reference, expected) = reference(&scenario, &dir.path().join("reference"));
+    // The folder first holds a finished run of another bed (seed 4), whose final checkpoint a
+    // fresh run must remove, so that --resume cannot take it.
     let out = dir.path().join("stopped").join("run");
-    let child = binary()
+    let other = dir.path().join("other.ron");
+    std::fs::write(
+        &other,
+        text.replace("seed: 3", "seed: 4").replace("end_time: 0.3", "end_time: 0.01"),
+    )
+    .unwrap();
+    hash_of(&run(&other, &["--out", out.to_str().unwrap()]));
+    let mut child = binary()
         .arg("run")
         .arg(&scenario)
         .arg("--out")
@@ -246,7 +295,7 @@ fn sigterm_stops_with_a_checkpoint_that_resumes_to_the_uninterrupted_run() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(600));
+    wait_for_log(&out, 20, &mut child);
     let status = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
     assert!(status.success());
     let stopped = child.wait_with_output().unwrap();
@@ -255,11 +304,37 @@ fn sigterm_stops_with_a_checkpoint_that_resumes_to_the_uninterrupted_run() {
     assert!(stderr.contains("stopped by signal 15") && stderr.contains("--resume"), "{stderr}");
     // The checkpoint interval (1 s) is past the end: this checkpoint is the signal's.
     let checkpoint = Checkpoint::read(&out.join(CHECKPOINT_FILE)).expect("the signal's checkpoint");
-    assert!(checkpoint.step > 0 && checkpoint.step < 8000, "stopped at step {}", checkpoint.step);
-    assert!(!out.join(FINAL_CHECKPOINT).exists());
+    assert!(
+        checkpoint.step >= 20 && checkpoint.step < 30_000,
+        "stopped at step {}",
+        checkpoint.step
+    );
+    assert!(
+        !out.join(FINAL_CHECKPOINT).exists(),
+        "the other run's final checkpoint is still there"
+    );
     let resumed = run(&scenario, &["--resume", out.to_str().unwrap(), "--threads", "2"]);
     assert_eq!(hash_of(&resumed), expected);
     assert_same_outputs(&reference, &out);
+}
+
+#[test]
+fn a_run_that_came_to_rest_is_finished_when_resumed() {
+    // A bed that stops at rest ends before end_time; continuing it must not step on past rest.
+    let dir = tempfile::tempdir().unwrap();
+    let text = scenario(0.3, 1.0, false)
+        .replace("    gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: 2.89, time_step: 1.0e-4, lift: Some(Zastawny(())), torque: Some(Zastawny(())))),\n", "")
+        .replace("    output:", "    stop_when_at_rest: Some(0.05),\n    output:");
+    let scenario = write_scenario(dir.path(), &text);
+    let (out, expected) = reference(&scenario, &dir.path().join("reference"));
+    let log = std::fs::read(out.join("log.csv")).unwrap();
+    let stopped_at = Checkpoint::read(&out.join(FINAL_CHECKPOINT)).unwrap().step;
+    assert!(stopped_at < 30_000, "the bed did not come to rest before the end");
+    let resumed = run(&scenario, &["--resume", out.to_str().unwrap()]);
+    assert_eq!(hash_of(&resumed), expected);
+    assert!(String::from_utf8_lossy(&resumed.stdout).contains("ran 0 steps"));
+    assert_eq!(std::fs::read(out.join("log.csv")).unwrap(), log, "the continued run logged more");
+    assert_eq!(Checkpoint::read(&out.join(FINAL_CHECKPOINT)).unwrap().step, stopped_at);
 }
 
 #[test]

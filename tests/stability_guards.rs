@@ -436,7 +436,7 @@ fn the_unstable_scenario_trips_the_guard_before_any_nan() {
 }
 
 /// The binary stops the unstable scenario with the guard's message (the quantity and the cell),
-/// exits non-zero, leaves a readable `last_good.ckpt` and a log without NaN or inf.
+/// exits with status 3 and leaves nothing but the scenario as run.
 #[test]
 fn unstable_scenario_stops_with_the_guards_message() {
     let out = tempfile::tempdir().unwrap();
@@ -450,16 +450,25 @@ fn unstable_scenario_stops_with_the_guards_message() {
         .output()
         .expect("spheroflow starts");
     let stderr = String::from_utf8_lossy(&result.stderr);
-    assert!(!result.status.success(), "the run succeeded:\n{stderr}");
+    assert_eq!(result.status.code(), Some(3), "the exit status of an instability:\n{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
-    for says in ["stability guard", "gas Courant number", "cell (2, 2, 0)"] {
+    // The run checks its initial state too: the plug inflow of 20 m/s already has a Courant
+    // number of 20 × 1e-3 / 0.015 = 1.333 in every cell, so it stops before its first step, at
+    // the first cell, with no good state to leave.
+    for says in [
+        "stability guard tripped at step 0",
+        "gas Courant number 1.333",
+        "cell (0, 0, 0)",
+        "nothing was run",
+    ] {
         assert!(stderr.contains(says), "stderr lacks {says:?}:\n{stderr}");
     }
-    let checkpoint = Checkpoint::read(&dir.join("last_good.ckpt")).unwrap_or_else(|e| panic!("last_good.ckpt: {e}"));
-    assert_eq!(checkpoint.particles.len(), 1);
-    let log = std::fs::read_to_string(dir.join("log.csv")).expect("log.csv");
-    let lowered = log.to_lowercase();
-    assert!(!lowered.contains("nan") && !lowered.contains("inf"), "{log}");
+    // Nothing but the scenario as run: no state, no log, no frames, no NaN anywhere.
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["scenario.ron"]);
 }
 
 /// `rods_thrown_together.ron` collides two rods at 30 m/s relative speed: stepped by hand and
@@ -491,4 +500,72 @@ fn rods_thrown_together_trip_the_overlap_guard() {
         } => assert!(over_width > 0.2 && over_width < 0.73, "{report}"),
         other => panic!("{other:?}"),
     }
+}
+
+/// The last good state is made again exactly: two rods thrown at each other from 17 mm apart
+/// meet after about 57 steps, and the overlap guard (checked every 10 steps without gas) trips a
+/// few checks later. The run checkpoints every 20 steps, so the state 10 steps before the failing
+/// check is replayed from the last checkpoint; it must equal, bit for bit, the final state of the
+/// same scenario run to that step and no further.
+#[test]
+fn the_last_good_state_is_replayed_exactly_from_the_last_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/stability/rods_thrown_together.ron");
+    let text = std::fs::read_to_string(&source)
+        .unwrap()
+        .replace("(0.03, 0.028, 0.05)", "(0.03, 0.02, 0.05)")
+        .replace("(0.03, 0.032, 0.05)", "(0.03, 0.04, 0.05)")
+        .replace(
+            "    end_time: 0.01,",
+            "    end_time: 0.01,\n    output: OutputSpec(checkpoint_interval: Some(2.0e-4)),",
+        );
+    let scenario = dir.path().join("apart.ron");
+    std::fs::write(&scenario, &text).unwrap();
+    let out = dir.path().join("run");
+    let result = Command::new(env!("CARGO_BIN_EXE_spheroflow"))
+        .arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("overlap"), "{stderr}");
+    let last_good = Checkpoint::read(&out.join("last_good.ckpt")).unwrap();
+    let failed_at: u64 = stderr
+        .split("tripped at step ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no step in {stderr}"));
+    assert_eq!(
+        last_good.step + 10,
+        failed_at,
+        "the last good state is the check before the failing one"
+    );
+    assert!(
+        last_good.step > 40,
+        "the replay must start from a checkpoint (every 20 steps), not from step 0"
+    );
+    let direct = dir.path().join("direct.ron");
+    std::fs::write(
+        &direct,
+        text.replace("end_time: 0.01,", &format!("end_time: {:e},", last_good.step as f64 * 1e-5)),
+    )
+    .unwrap();
+    let ran = Command::new(env!("CARGO_BIN_EXE_spheroflow"))
+        .arg("run")
+        .arg(&direct)
+        .arg("--out")
+        .arg(dir.path().join("direct"))
+        .output()
+        .unwrap();
+    assert!(ran.status.success(), "{}", String::from_utf8_lossy(&ran.stderr));
+    let reference = Checkpoint::read(&dir.path().join("direct").join("final.ckpt")).unwrap();
+    assert_eq!(reference.step, last_good.step);
+    assert_eq!(
+        reference.particles, last_good.particles,
+        "the replayed state differs from the direct run's"
+    );
 }

@@ -18,6 +18,12 @@ pub struct AngularMomentumMap {
 }
 
 impl AngularMomentumMap {
+    /// Whether `self` and `other` have the same grid and the same number of accumulators, so
+    /// that sums restored from a checkpoint can go on where a fresh analysis would.
+    pub fn same_layout(&self, other: &Self) -> bool {
+        self.grid == other.grid && self.sums.len() == other.sums.len() && self.counts.len() == other.counts.len()
+    }
+
     /// An empty map.
     pub fn new(grid: AnalysisGrid) -> Self {
         Self {

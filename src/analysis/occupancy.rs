@@ -31,6 +31,12 @@ pub struct OccupancyLayer {
 }
 
 impl Occupancy {
+    /// Whether `self` and `other` have the same grid and the same number of accumulators, so
+    /// that sums restored from a checkpoint can go on where a fresh analysis would.
+    pub fn same_layout(&self, other: &Self) -> bool {
+        self.grid == other.grid && self.counts.len() == other.counts.len()
+    }
+
     /// No samples yet.
     pub fn new(grid: AnalysisGrid) -> Self {
         Self {

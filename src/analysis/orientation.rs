@@ -53,6 +53,12 @@ fn bin(uz: f32) -> usize {
 }
 
 impl OrientationDistribution {
+    /// Whether `self` and `other` have the same grid and the same number of accumulators, so
+    /// that sums restored from a checkpoint can go on where a fresh analysis would.
+    pub fn same_layout(&self, other: &Self) -> bool {
+        self.half_counts.len() == other.half_counts.len()
+    }
+
     /// No samples yet.
     pub fn new() -> Self {
         Self::default()

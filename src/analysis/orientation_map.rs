@@ -78,6 +78,12 @@ pub struct OrientationMap {
 }
 
 impl OrientationMap {
+    /// Whether `self` and `other` have the same grid and the same number of accumulators, so
+    /// that sums restored from a checkpoint can go on where a fresh analysis would.
+    pub fn same_layout(&self, other: &Self) -> bool {
+        self.grid == other.grid && self.row == other.row && self.sums.len() == other.sums.len() && self.counts.len() == other.counts.len()
+    }
+
     /// An empty map of the y row `row` (`None` or outside the grid: the middle row).
     pub fn new(grid: AnalysisGrid, row: Option<usize>) -> Self {
         Self {

@@ -132,6 +132,18 @@ pub(super) const MARKDOWN_HEADER: &str = "| case | samples | mean bed height (m)
 \\|u_z\\| > 0.9 | \\|u_z\\| < 0.1 | ⟨\\|I ω\\|⟩ (kg m²/s) | bubbling period (s) |\n|---|---|---|---|---|---|---|---|---|\n";
 
 impl RunAnalysis {
+    /// Whether `self` and `other` have the same grid and the same number of accumulators, so
+    /// that sums restored from a checkpoint can go on where a fresh analysis would.
+    pub fn same_layout(&self, other: &Self) -> bool {
+        self.grid == other.grid
+            && self.from_time.to_bits() == other.from_time.to_bits()
+            && self.occupancy.same_layout(&other.occupancy)
+            && self.profiles.same_layout(&other.profiles)
+            && self.orientation.same_layout(&other.orientation)
+            && self.orientation_map.same_layout(&other.orientation_map)
+            && self.angular_momentum.same_layout(&other.angular_momentum)
+    }
+
     /// No samples yet, on `grid`, with `options`.
     pub fn new(grid: AnalysisGrid, options: &AnalysisOptions) -> Self {
         Self {

@@ -43,6 +43,18 @@ pub struct Profile {
 }
 
 impl VelocityProfiles {
+    /// Whether `self` and `other` have the same grid and the same number of accumulators, so
+    /// that sums restored from a checkpoint can go on where a fresh analysis would.
+    pub fn same_layout(&self, other: &Self) -> bool {
+        let lengths = |v: &Self| {
+            (
+                v.sums.iter().map(Vec::len).collect::<Vec<_>>(),
+                v.counts.iter().map(Vec::len).collect::<Vec<_>>(),
+            )
+        };
+        self.grid == other.grid && self.row == other.row && self.layers == other.layers && lengths(self) == lengths(other)
+    }
+
     /// Profiles at `heights` (m) in the y row `row` (`None`: the middle row); heights outside the
     /// box and a row outside the grid are noted and left out (the middle row is used instead).
     pub fn new(grid: AnalysisGrid, heights: &[f64], row: Option<usize>) -> Self {

@@ -547,6 +547,9 @@ impl NeighbourState {
         if self.reference_position.len() != n || self.reference_axis.len() != n {
             return Err(format!("its neighbour list was built for another number of particles than {n}"));
         }
+        if !self.reference_position.iter().chain(&self.reference_axis).all(|v| v.is_finite()) {
+            return Err("its neighbour list holds positions or axes that are not finite".into());
+        }
         let pairs_fit =
             self.pairs.iter().all(|(p, _)| p.first < p.second && (p.second as usize) < n) && self.pairs.windows(2).all(|w| w[0].0 < w[1].0);
         let walls_fit = self.wall_pairs.iter().all(|(p, _)| (p.particle as usize) < n && p.wall < 6)
