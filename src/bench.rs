@@ -2,6 +2,7 @@
 //! with the share of each phase of the step, the peak memory per particle, and what a run's
 //! upkeep costs beside the steps: writing a checkpoint and checking the stability guards.
 
+use crate::run::GUARD_INTERVAL_WITHOUT_GAS;
 use crate::simulation::Simulation;
 use crate::stability::check_stability;
 use crate::validate::RunPlan;
@@ -50,6 +51,9 @@ pub struct Upkeep {
     pub guard_seconds: f64,
     /// Wall time of one DEM step, from the median throughput (s).
     pub step_seconds: f64,
+    /// DEM steps between two checks of the guards in a run (the coupling interval, or
+    /// [`GUARD_INTERVAL_WITHOUT_GAS`] without gas).
+    pub guard_interval: u64,
 }
 
 impl BenchReport {
@@ -123,9 +127,10 @@ impl BenchReport {
         );
         let _ = writeln!(
             s,
-            "stability guards     {:.1} µs per check, {:.3} % of one step",
+            "stability guards     {:.1} µs per check, once every {} steps: {:.2} % of the stepping time",
             1e6 * u.guard_seconds,
-            100.0 * u.guard_seconds / u.step_seconds
+            u.guard_interval,
+            100.0 * u.guard_seconds / (u.guard_interval as f64 * u.step_seconds)
         );
         if let Some(m) = self.peak_memory {
             let _ = writeln!(
@@ -251,11 +256,12 @@ fn upkeep(sim: &mut Simulation, step_seconds: f64) -> Result<Upkeep> {
     let checkpoint_bytes = std::fs::metadata(&path)?.len();
     std::fs::remove_dir_all(&dir)?;
     let guards = sim.plan.scenario.guards;
-    let guard_seconds = median_seconds(5, || Ok(check_stability(sim, &guards)?))?;
+    let guard_seconds = median_seconds(21, || Ok(sim.in_pool(|sim| check_stability(sim, &guards))?))?;
     Ok(Upkeep {
         checkpoint_bytes,
         checkpoint_seconds,
         guard_seconds,
         step_seconds,
+        guard_interval: sim.plan.gas.as_ref().map_or(GUARD_INTERVAL_WITHOUT_GAS, |g| g.coupling.interval),
     })
 }

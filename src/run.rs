@@ -185,7 +185,7 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
         Start::Fresh => {
             remove_checkpoints(out)?;
             let mut sim = Simulation::new(plan, options.threads)?;
-            if let Err(instability) = check_stability(&mut sim, &guards) {
+            if let Err(instability) = sim.in_pool(|sim| check_stability(sim, &guards)) {
                 let left = "the initial state fails the guards: nothing was run".to_string();
                 return Err(RunStopped::Unstable { instability, left }.into());
             }
@@ -272,7 +272,7 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
         }
         let checkpoint_due = checkpoint_every.is_some_and(|e| step % e == 0) && step < steps && !came_to_rest;
         if step % guard_every == 0 || checkpoint_due || step == steps || came_to_rest {
-            if let Err(instability) = check_stability(&mut sim, &guards) {
+            if let Err(instability) = sim.in_pool(|sim| check_stability(sim, &guards)) {
                 bar.finish_and_clear();
                 let left = match last_good(replay_plan, &last, good_step, options.threads, out) {
                     Ok(left) => left,

@@ -25,6 +25,7 @@ use spheroflow_systems::time::{SimulationClock, TimeStep};
 use spheroflow_systems::turbulence::{KEpsilonSettings, TurbulenceFields, solve_turbulence};
 use spheroflow_systems::void_fraction::SolidVolumeMapper;
 use std::path::Path;
+use std::sync::Arc;
 
 /// Pressure drop across the bed (Pa): the mean pressure of the bottom layer of cells,
 /// extrapolated half a cell down to the inflow face from the mean of the layer above, relative to
@@ -88,7 +89,7 @@ pub struct Simulation {
     pub catalog: SystemCatalog,
     /// The resolved scenario.
     pub plan: RunPlan,
-    pool: rayon::ThreadPool,
+    pool: Arc<rayon::ThreadPool>,
 }
 
 /// A copy of one particle's state, for outputs.
@@ -239,7 +240,7 @@ impl Simulation {
             schedule,
             catalog,
             plan,
-            pool,
+            pool: Arc::new(pool),
         })
     }
 
@@ -281,6 +282,13 @@ impl Simulation {
     pub fn step(&mut self) {
         let (world, schedule) = (&mut self.world, &mut self.schedule);
         self.pool.install(|| schedule.run(world));
+    }
+
+    /// Run `f` on this simulation inside its thread pool, so that the parallel loops of `f` use
+    /// the `--threads` workers the steps use (already awake) rather than the global pool.
+    pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| f(self))
     }
 
     /// Steps completed.
