@@ -196,6 +196,19 @@ fn closures(
     Ok(())
 }
 
+/// A flag that SIGINT and SIGTERM set to their number, for a run to stop at with a checkpoint;
+/// a second signal ends the process at once.
+fn watch_signals() -> Result<Arc<AtomicUsize>> {
+    let stop = Arc::new(AtomicUsize::new(0));
+    let pending = Arc::new(AtomicBool::new(false));
+    for signal in [SIGINT, SIGTERM] {
+        flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&pending)).context("cannot watch for signals")?;
+        flag::register(signal, Arc::clone(&pending)).context("cannot watch for signals")?;
+        flag::register_usize(signal, Arc::clone(&stop), signal as usize).context("cannot watch for signals")?;
+    }
+    Ok(stop)
+}
+
 /// `spheroflow run`: afresh into `out` (default: out/<scenario name>), or continuing the run at
 /// `resume`; SIGINT and SIGTERM stop it with a checkpoint (a second signal ends it at once).
 fn run(plan: RunPlan, scenario: &Path, out: Option<PathBuf>, resume: Option<&Path>, threads_requested: Option<usize>) -> Result<()> {
@@ -208,17 +221,10 @@ fn run(plan: RunPlan, scenario: &Path, out: Option<PathBuf>, resume: Option<&Pat
         Start::Fresh if resume.is_some() => eprintln!("{} holds no checkpoint yet: starting from the beginning", out.display()),
         Start::Fresh => {}
     }
-    let stop = Arc::new(AtomicUsize::new(0));
-    let pending = Arc::new(AtomicBool::new(false));
-    for signal in [SIGINT, SIGTERM] {
-        flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&pending)).context("cannot watch for signals")?;
-        flag::register(signal, Arc::clone(&pending)).context("cannot watch for signals")?;
-        flag::register_usize(signal, Arc::clone(&stop), signal as usize).context("cannot watch for signals")?;
-    }
     let options = RunOptions {
         threads: threads(threads_requested)?,
         progress: std::io::stderr().is_terminal(),
-        stop: Some(stop),
+        stop: Some(watch_signals()?),
     };
     let summary = spheroflow::run::run_with(plan, &out, &options, start)?;
     println!(
@@ -270,14 +276,15 @@ fn main() -> ExitCode {
             }),
         Command::Study { study, jobs, out, threads } => {
             let out = out.unwrap_or_else(|| spheroflow::study::default_output(&study));
-            let options = spheroflow::study::StudyOptions {
+            let options = watch_signals().map(|stop| spheroflow::study::StudyOptions {
                 jobs,
                 threads,
                 progress: std::io::stderr().is_terminal(),
-            };
-            spheroflow::study::Study::load(&study, &out)
-                .map_err(anyhow::Error::from)
-                .and_then(|s| spheroflow::study::run_study(&s, &options))
+                stop: Some(stop),
+            });
+            options
+                .and_then(|options| Ok((spheroflow::study::Study::load(&study, &out)?, options)))
+                .and_then(|(s, options)| spheroflow::study::run_study(&s, &options))
                 .and_then(|report| {
                     print!("{}", report.render());
                     let failed = report.failed();

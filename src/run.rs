@@ -110,6 +110,14 @@ pub enum RunStopped {
         /// The output folder.
         folder: PathBuf,
     },
+    /// A signal asked a study to stop: its runs going on stopped with a checkpoint.
+    #[error(
+        "study stopped by signal {signal}: the runs that were going on left checkpoints, and the next run of the same command continues them"
+    )]
+    StudyInterrupted {
+        /// The signal number.
+        signal: usize,
+    },
     /// A stability guard failed.
     #[error("{instability}\n{left}")]
     Unstable {
@@ -125,7 +133,7 @@ impl RunStopped {
     /// ended by it), 3 for an instability.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Interrupted { signal, .. } => (128 + *signal).min(255) as u8,
+            Self::Interrupted { signal, .. } | Self::StudyInterrupted { signal } => (128 + *signal).min(255) as u8,
             Self::Unstable { .. } => 3,
         }
     }

@@ -22,14 +22,15 @@ use crate::error::{Problem, ScenarioError};
 use crate::key_settings::{KeySettings, resolved_text, set_keys};
 use crate::parse::read_scenario;
 use crate::resume::resume_point;
-use crate::run::{FINAL_CHECKPOINT, KEPT_CHECKPOINTS, RunOptions, RunSummary, Start, is_run_file, run_with};
+use crate::run::{FINAL_CHECKPOINT, KEPT_CHECKPOINTS, RunOptions, RunStopped, RunSummary, Start, is_run_file, run_with};
 use crate::scenario::{CreationSpec, Scenario};
 use crate::validate::{RunPlan, validate};
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, PoisonError};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
 /// Folder of the shared bed inside the study's output.
@@ -172,7 +173,7 @@ pub struct DoneMarker {
 }
 
 /// How the study runs.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct StudyOptions {
     /// Cases run at the same time.
     pub jobs: usize,
@@ -180,6 +181,9 @@ pub struct StudyOptions {
     pub threads: Option<usize>,
     /// Show a progress bar (only with one job).
     pub progress: bool,
+    /// Set to a signal number (non-zero) to stop the study: the runs going on write a checkpoint
+    /// and stop, no further case starts, and the study ends with [`RunStopped::StudyInterrupted`].
+    pub stop: Option<Arc<AtomicUsize>>,
 }
 
 /// What became of one run of the study.
@@ -491,8 +495,7 @@ fn marker_of(summary: &RunSummary, plan_time_step: f64, scenario_hash: u64, bed_
 fn run_into(
     plan: RunPlan,
     folder: &Path,
-    threads: usize,
-    progress: bool,
+    options: RunOptions,
     hash: u64,
     bed_state_hash: Option<u64>,
     may_resume: bool,
@@ -508,11 +511,6 @@ fn run_into(
         }
     };
     let dt = plan.scenario.time_step;
-    let options = RunOptions {
-        threads,
-        progress,
-        stop: None,
-    };
     let summary = run_with(plan, folder, &options, start)?;
     let marker = marker_of(&summary, dt, hash, bed_state_hash);
     let text = ron::ser::to_string_pretty(&marker, ron::ser::PrettyConfig::default()).context("cannot encode the marker")?;
@@ -573,16 +571,13 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
         Status::Changed | Status::Pending => {
             eprintln!("study: bed started");
             let start = Instant::now();
-            let marker = run_into(
-                study.bed.clone(),
-                &bed_folder,
-                options.threads.unwrap_or(cores),
-                options.progress,
-                study.bed_hash,
-                None,
-                true,
-            )
-            .with_context(|| format!("study {}: the bed failed", study.file.display()))?;
+            let bed_options = RunOptions {
+                threads: options.threads.unwrap_or(cores),
+                progress: options.progress,
+                stop: options.stop.clone(),
+            };
+            let marker = run_into(study.bed.clone(), &bed_folder, bed_options, study.bed_hash, None, true)
+                .with_context(|| format!("study {}: the bed failed", study.file.display()))?;
             eprintln!("study: bed finished in {:.1} s", start.elapsed().as_secs_f64());
             let state = marker.state_hash;
             (Outcome::Ran(marker), state)
@@ -626,6 +621,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
             _ => None,
         })
         .collect();
+    let stopped = || options.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst) != 0);
     let workers = options.jobs.min(pending.len());
     let queue = Mutex::new(pending.into_iter());
     let results = Mutex::new(Vec::new());
@@ -633,16 +629,23 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
         for _ in 0..workers {
             scope.spawn(|| {
                 loop {
+                    if stopped() {
+                        break;
+                    }
                     let next = queue.lock().unwrap_or_else(PoisonError::into_inner).next();
                     let Some((index, plan)) = next else { break };
                     let case = &study.cases[index];
                     eprintln!("study: {} started", case.name);
                     let start = Instant::now();
+                    let run_options = RunOptions {
+                        threads,
+                        progress,
+                        stop: options.stop.clone(),
+                    };
                     let outcome = match run_into(
                         plan,
                         &study.case_folder(&case.name),
-                        threads,
-                        progress,
+                        run_options,
                         case.hash,
                         Some(bed_state),
                         bed_kept,
@@ -671,6 +674,9 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
         .map(|(c, o)| (c.name.clone(), o.unwrap_or_else(|| Outcome::Failed("not run".into()))))
         .collect();
     let summary = write_summary(study, &bed, &cases)?;
+    if let Some(signal) = options.stop.as_ref().map(|s| s.load(Ordering::SeqCst)).filter(|&s| s != 0) {
+        return Err(RunStopped::StudyInterrupted { signal }.into());
+    }
     let analysis = write_study_analysis(study, &cases)?;
     Ok(StudyReport {
         bed,

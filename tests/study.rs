@@ -273,6 +273,55 @@ fn resume_skips_finished_runs_and_reruns_only_an_interrupted_case() {
     assert_eq!(read_markers(), markers, "nothing rerun");
 }
 
+/// SIGTERM stops a study: the case going on writes a checkpoint and stops, no further case
+/// starts, the study exits with 128 + 15 saying so, and running the same command again continues
+/// the stopped case from its checkpoint and runs the rest, to the states of a study never
+/// stopped (same final state hashes and step counts, the claim being exact equality).
+#[test]
+fn a_study_stopped_by_sigterm_continues_to_the_same_states() {
+    let tmp = TempDir::new().unwrap();
+    let cases = r#"        Case(name: "Long", set: {"end_time": "0.3"}),
+        Case(name: "Drag"),"#;
+    let file = write_study(tmp.path(), "case_mini.ron", cases);
+    let (reference, stopped) = (tmp.path().join("reference"), tmp.path().join("stopped"));
+    assert_success(&study(&file, &reference, &["--jobs", "1"]));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spheroflow"))
+        .arg("study")
+        .arg(&file)
+        .arg("--out")
+        .arg(&stopped)
+        .args(["--jobs", "1"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let log = stopped.join("Long").join("log.csv");
+    while child.try_wait().unwrap().is_none() && std::fs::read_to_string(&log).map_or(0, |t| t.lines().count()) < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(
+        Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = child.wait_with_output().unwrap();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(128 + 15), "{said}");
+    assert!(said.contains("study stopped by signal 15"), "{said}");
+    assert!(
+        stopped.join("Long").join("checkpoint.ckpt").is_file(),
+        "the stopped case left no checkpoint"
+    );
+    assert!(!stopped.join("Long").join("done.ron").exists() && !stopped.join("Drag").join("done.ron").exists());
+    assert_success(&study(&file, &stopped, &["--jobs", "1"]));
+    for n in ["bed", "Long", "Drag"] {
+        let (a, b) = (marker(&reference.join(n)), marker(&stopped.join(n)));
+        assert_eq!((a.state_hash, a.steps), (b.state_hash, b.steps), "{n}");
+    }
+}
+
 /// `--jobs 2` runs cases side by side on split threads and ends in the same states as `--jobs 1`.
 #[test]
 fn jobs_do_not_change_the_results() {
