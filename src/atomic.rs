@@ -54,6 +54,14 @@ fn write_checked(path: &Path, bytes: &[u8], verify: bool) -> std::io::Result<()>
     Ok(())
 }
 
+/// Remove the file at `path` if there is one.
+pub fn remove_if_present(path: &Path) -> std::io::Result<()> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        result => result,
+    }
+}
+
 /// Remove the temporaries that killed writes left in `dir`: the files ending in
 /// [`TEMPORARY_SUFFIX`] whose names `ours` accepts (a folder that does not exist has none).
 pub fn remove_temporaries(dir: &Path, ours: impl Fn(&str) -> bool) -> std::io::Result<()> {

@@ -168,8 +168,14 @@ impl Checkpoint {
     /// Encode and write atomically to `path`: the file at `path` is replaced only once the new
     /// one is on disk and reads back the same (see [`write_atomic_verified`]).
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
+        self.write_to(&[path.to_path_buf()])
+    }
+
+    /// Encode once and write to each of `paths` in turn, as [`Self::write`] does.
+    pub fn write_to(&self, paths: &[PathBuf]) -> Result<(), CheckpointError> {
+        let first = paths.first().map(PathBuf::as_path).unwrap_or(Path::new(""));
         let payload = postcard::to_stdvec(self).map_err(|e| CheckpointError::Corrupt {
-            path: path.to_path_buf(),
+            path: first.to_path_buf(),
             reason: format!("cannot encode: {e}"),
         })?;
         let mut bytes = Vec::with_capacity(HEADER + payload.len());
@@ -178,10 +184,13 @@ impl Checkpoint {
         bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
         bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
         bytes.extend_from_slice(&payload);
-        write_atomic_verified(path, &bytes).map_err(|source| CheckpointError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
+        for path in paths {
+            write_atomic_verified(path, &bytes).map_err(|source| CheckpointError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        }
+        Ok(())
     }
 
     /// Read and verify the checkpoint at `path`.

@@ -4,7 +4,7 @@
 //! whole at every moment, so a run that stops midway keeps what it wrote, and a run continued from
 //! a checkpoint (`--resume`) writes bit for bit what the uninterrupted run would have.
 
-use crate::atomic::{TEMPORARY_SUFFIX, remove_temporaries, write_atomic};
+use crate::atomic::{TEMPORARY_SUFFIX, remove_if_present, remove_temporaries, write_atomic};
 use crate::checkpoint::Checkpoint;
 use crate::run_outputs::LOG_FILE;
 use crate::run_outputs::RunOutputs;
@@ -155,10 +155,12 @@ pub fn run(plan: RunPlan, out: &Path, threads: usize, progress: bool) -> Result<
 }
 
 /// The last checkpoint a run holds in memory, the state a failed guard replays from, and its
-/// file.
-struct LastCheckpoint {
-    checkpoint: Option<Checkpoint>,
-    path: Option<PathBuf>,
+/// file (`None` before the first).
+type LastCheckpoint = Option<(Checkpoint, PathBuf)>;
+
+/// The signal a stop flag holds, once one has been received.
+pub fn stop_signal(stop: &Option<Arc<AtomicUsize>>) -> Option<usize> {
+    stop.as_ref().map(|s| s.load(Ordering::SeqCst)).filter(|&s| s != 0)
 }
 
 /// Run `plan` into `out` from `start`.
@@ -203,11 +205,7 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
             if vtk_every.is_some() {
                 outputs.frame(&mut sim)?;
             }
-            let last = LastCheckpoint {
-                checkpoint: None,
-                path: None,
-            };
-            (sim, outputs, last, false)
+            (sim, outputs, None, false)
         }
         Start::Resume { checkpoint, path } => {
             let progress = checkpoint.progress.clone().with_context(|| {
@@ -220,11 +218,7 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
             let mut sim = Simulation::resume(plan, (*checkpoint).clone(), &path, options.threads)?;
             let n = sim.particle_count();
             let outputs = RunOutputs::resume(out, &sim.plan, n, progress)?;
-            let last = LastCheckpoint {
-                checkpoint: Some(*checkpoint),
-                path: Some(path),
-            };
-            (sim, outputs, last, at_rest)
+            (sim, outputs, Some((*checkpoint, path)), at_rest)
         }
     };
     let n = sim.particle_count() as u64;
@@ -246,7 +240,7 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
             // Continued from the checkpoint of a run that ended at rest: it is finished.
             break;
         }
-        if let Some(signal) = options.stop.as_ref().map(|s| s.load(Ordering::SeqCst)).filter(|&s| s != 0) {
+        if let Some(signal) = stop_signal(&options.stop) {
             bar.finish_and_clear();
             let path = out.join(CHECKPOINT_FILE);
             write_checkpoint(&mut sim, &mut outputs, out, false, &mut last).map_err(|e| output_failed(e, &last))?;
@@ -309,12 +303,8 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
         .write(&out.join(FINAL_CHECKPOINT))
         .map_err(|e| output_failed(e.into(), &last))?;
     // The final checkpoint supersedes the last interval one.
-    match std::fs::remove_file(out.join(CHECKPOINT_FILE)) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            return Err(e).with_context(|| format!("cannot remove {}", out.join(CHECKPOINT_FILE).display()));
-        }
-        _ => {}
-    }
+    let interval = out.join(CHECKPOINT_FILE);
+    remove_if_present(&interval).with_context(|| format!("cannot remove {}", interval.display()))?;
     Ok(RunSummary {
         steps: taken,
         last_step: sim.step_count(),
@@ -333,15 +323,14 @@ fn write_checkpoint(sim: &mut Simulation, outputs: &mut RunOutputs, out: &Path, 
     let mut checkpoint = sim.checkpoint();
     checkpoint.progress = Some(outputs.progress());
     let path = out.join(CHECKPOINT_FILE);
-    checkpoint.write(&path)?;
-    let step = checkpoint.step;
-    last.path = Some(path);
-    let checkpoint = last.checkpoint.insert(checkpoint);
+    let mut paths = vec![path.clone()];
     if keep {
         let dir = out.join(KEPT_CHECKPOINTS);
         std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        checkpoint.write(&dir.join(kept_checkpoint_name(step)))?;
+        paths.push(dir.join(kept_checkpoint_name(checkpoint.step)));
     }
+    checkpoint.write_to(&paths)?;
+    *last = Some((checkpoint, path));
     Ok(())
 }
 
@@ -350,12 +339,7 @@ fn write_checkpoint(sim: &mut Simulation, outputs: &mut RunOutputs, out: &Path, 
 fn remove_checkpoints(out: &Path) -> Result<()> {
     for name in [CHECKPOINT_FILE, FINAL_CHECKPOINT, LAST_GOOD_CHECKPOINT, LAST_GOOD_FRAME] {
         let path = out.join(name);
-        match std::fs::remove_file(&path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(e).with_context(|| format!("cannot remove the old {}", path.display()));
-            }
-            _ => {}
-        }
+        remove_if_present(&path).with_context(|| format!("cannot remove the old {}", path.display()))?;
     }
     let kept = out.join(KEPT_CHECKPOINTS);
     if kept.is_dir() {
@@ -390,13 +374,13 @@ pub fn kept_checkpoint_name(step: u64) -> String {
 
 /// An output that could not be written, with what the run leaves behind.
 fn output_failed(e: anyhow::Error, last: &LastCheckpoint) -> anyhow::Error {
-    let left = match (&last.checkpoint, &last.path) {
-        (Some(c), Some(path)) => format!(
+    let left = match last {
+        Some((c, path)) => format!(
             "the run stopped; its last checkpoint, of step {}, is intact in {}",
             c.step,
             path.display()
         ),
-        _ => "the run stopped before its first checkpoint".to_string(),
+        None => "the run stopped before its first checkpoint".to_string(),
     };
     e.context(left)
 }
@@ -404,9 +388,9 @@ fn output_failed(e: anyhow::Error, last: &LastCheckpoint) -> anyhow::Error {
 /// Make the state of `good_step` again by replaying `plan` from the last checkpoint (or from the
 /// start), write it as [`LAST_GOOD_CHECKPOINT`] and [`LAST_GOOD_FRAME`] in `out`, and say where.
 fn last_good(plan: RunPlan, last: &LastCheckpoint, good_step: u64, threads: usize, out: &Path) -> Result<String> {
-    let mut sim = match (&last.checkpoint, &last.path) {
-        (Some(c), Some(path)) => Simulation::resume(plan, c.clone(), path, threads)?,
-        _ => Simulation::new(plan, threads)?,
+    let mut sim = match last {
+        Some((c, path)) => Simulation::resume(plan, c.clone(), path, threads)?,
+        None => Simulation::new(plan, threads)?,
     };
     while sim.step_count() < good_step {
         sim.step();

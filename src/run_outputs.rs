@@ -5,6 +5,7 @@
 use crate::analysis::grid::AnalysisGrid;
 use crate::analysis::run_analysis::{AnalysisOptions, RunAnalysis};
 use crate::analyze::{ANALYSIS_DIR, run_name};
+use crate::atomic::remove_if_present;
 use crate::checkpoint::RunProgress;
 use crate::run_log::{GasLine, LogLine, RunLog};
 use crate::sample::Sample;
@@ -39,12 +40,7 @@ impl RunOutputs {
     /// `analyze --cell-size` makes them afterwards from the samples).
     pub fn create(out: &Path, plan: &RunPlan, particles: usize) -> Result<Self> {
         let samples_path = out.join(SAMPLES_FILE);
-        match std::fs::remove_file(&samples_path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(e).with_context(|| format!("cannot remove the old {}", samples_path.display()));
-            }
-            _ => {}
-        }
+        remove_if_present(&samples_path).with_context(|| format!("cannot remove the old {}", samples_path.display()))?;
         let analysis = new_analysis(plan)?;
         let samples = plan
             .sampling

@@ -381,15 +381,18 @@ impl Simulation {
                 hydro: p.hydro,
             })
             .collect();
-        let mut arrays = std::mem::take(self.world.resource_mut::<ParticleArrays>().as_mut());
-        if arrays.order.len() != particles.len() {
-            // Before the first step the arrays are empty: their order is the query order.
-            arrays.reset_order(particles.len());
-        }
+        let arrays = self.world.resource::<ParticleArrays>();
+        // Before the first step the arrays are empty: their order is the query order.
+        let identity: Vec<u32>;
+        let order = if arrays.order.len() == particles.len() {
+            &arrays.order
+        } else {
+            identity = (0..particles.len() as u32).collect();
+            &identity
+        };
         let list = self.world.resource::<NeighbourList>();
-        let (pair_history, wall_history) = list.export_history(&arrays.order);
-        let neighbours = list.state(&arrays);
-        *self.world.resource_mut::<ParticleArrays>() = arrays;
+        let (pair_history, wall_history) = list.export_history(order);
+        let neighbours = list.state(order);
         Checkpoint {
             step: self.step_count(),
             time_step: self.plan.scenario.time_step,

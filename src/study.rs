@@ -22,14 +22,14 @@ use crate::error::{Problem, ScenarioError};
 use crate::key_settings::{KeySettings, resolved_text, set_keys};
 use crate::parse::read_scenario;
 use crate::resume::resume_point;
-use crate::run::{FINAL_CHECKPOINT, KEPT_CHECKPOINTS, RunOptions, RunStopped, RunSummary, Start, is_run_file, run_with};
+use crate::run::{FINAL_CHECKPOINT, KEPT_CHECKPOINTS, RunOptions, RunStopped, RunSummary, Start, is_run_file, run_with, stop_signal};
 use crate::scenario::{CreationSpec, Scenario};
 use crate::validate::{RunPlan, validate};
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::AtomicUsize;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
@@ -502,9 +502,7 @@ fn run_into(
 ) -> Result<DoneMarker> {
     let resumable = if may_resume { resume_point(&plan, folder).ok() } else { None };
     let start = match resumable {
-        Some((_, start @ Start::Resume { .. })) if matches!(&start, Start::Resume { checkpoint, .. } if checkpoint.step <= plan.steps) => {
-            start
-        }
+        Some((_, Start::Resume { checkpoint, path })) if checkpoint.step <= plan.steps => Start::Resume { checkpoint, path },
         _ => {
             clear_run_folder(folder)?;
             Start::Fresh
@@ -621,7 +619,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
             _ => None,
         })
         .collect();
-    let stopped = || options.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst) != 0);
+    let stopped = || stop_signal(&options.stop).is_some();
     let workers = options.jobs.min(pending.len());
     let queue = Mutex::new(pending.into_iter());
     let results = Mutex::new(Vec::new());
@@ -674,7 +672,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
         .map(|(c, o)| (c.name.clone(), o.unwrap_or_else(|| Outcome::Failed("not run".into()))))
         .collect();
     let summary = write_summary(study, &bed, &cases)?;
-    if let Some(signal) = options.stop.as_ref().map(|s| s.load(Ordering::SeqCst)).filter(|&s| s != 0) {
+    if let Some(signal) = stop_signal(&options.stop) {
         return Err(RunStopped::StudyInterrupted { signal }.into());
     }
     let analysis = write_study_analysis(study, &cases)?;

@@ -472,12 +472,13 @@ impl NeighbourList {
         self.builds = 0;
     }
 
-    /// The list exactly as it stands, with the arrays' spatial order, so that a run restored from
-    /// it (see [`Self::restore_state`]) rebuilds at the same steps, lists the same pairs in the
-    /// same order and so sums every contact force in the same order: bit for bit the same run.
-    pub fn state(&self, arrays: &ParticleArrays) -> NeighbourState {
+    /// The list exactly as it stands, with the arrays' spatial order `order`, so that a run
+    /// restored from it (see [`Self::restore_state`]) rebuilds at the same steps, lists the same
+    /// pairs in the same order and so sums every contact force in the same order: bit for bit the
+    /// same run.
+    pub fn state(&self, order: &[u32]) -> NeighbourState {
         NeighbourState {
-            order: arrays.order.clone(),
+            order: order.to_vec(),
             pairs: self.pairs.iter().zip(&self.pair_history).map(|(p, h)| (*p, *h)).collect(),
             wall_pairs: self.wall_pairs.iter().zip(&self.wall_history).map(|(p, h)| (*p, *h)).collect(),
             reference_position: self.reference_position.clone(),
@@ -683,7 +684,7 @@ mod tests {
             h.tangential = DVec3::new(k as f64 + 1.0, -2.0, 0.5);
         }
         list.wall_history[0][1].rolling = DVec3::new(0.0, 3.0, 0.0);
-        let state = list.state(&a);
+        let state = list.state(&a.order);
 
         let mut b = arrays(a.geometry.clone());
         let mut restored = NeighbourList::new(5e-4);
