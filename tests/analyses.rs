@@ -25,6 +25,9 @@ use spheroflow::plot::{HEIGHT, WIDTH};
 use spheroflow::sample::{ParticleSample, Sample};
 use std::f64::consts::TAU;
 
+mod png_check;
+use png_check::decode_png;
+
 /// A deterministic pseudo-random generator (SplitMix64), uniform on [0, 1).
 struct Random(u64);
 
@@ -362,18 +365,6 @@ fn order_of_samples_does_not_matter() {
         assert_eq!(s.bubbling, t.bubbling);
         assert!(close(s.mid_bed_speed, t.mid_bed_speed) && close(s.mean_angular_momentum, t.mean_angular_momentum));
     }
-}
-
-/// The PNG file `file` decoded: its frame's description and its pixels' bytes.
-fn decode_png(file: &std::path::Path) -> (png::OutputInfo, Vec<u8>) {
-    let bytes = std::fs::read(file).unwrap();
-    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
-        .read_info()
-        .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
-    let mut pixels = vec![0; reader.output_buffer_size().expect("a frame of sensible size")];
-    let info = reader.next_frame(&mut pixels).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
-    pixels.truncate(info.buffer_size());
-    (info, pixels)
 }
 
 /// How many pixels of `rgb` (8-bit RGB) have the colour `colour`.

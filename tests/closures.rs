@@ -24,6 +24,9 @@ use spheroflow_systems::shape::Shape;
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::process::{Command, Output};
 
+mod png_check;
+use png_check::decode_png;
+
 // ---------------------------------------------------------------------------------------------
 // Brute-force geometry
 // ---------------------------------------------------------------------------------------------
@@ -567,18 +570,6 @@ fn bad_fit_files_are_refused() {
             assert!(stderr.contains(&text), "{option} {file}: stderr lacks {text:?}:\n{stderr}");
         }
     }
-}
-
-/// The PNG file `file` decoded: its frame's description and its pixels' bytes.
-fn decode_png(file: &std::path::Path) -> (png::OutputInfo, Vec<u8>) {
-    let bytes = std::fs::read(file).unwrap();
-    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
-        .read_info()
-        .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
-    let mut pixels = vec![0; reader.output_buffer_size().expect("a frame of sensible size")];
-    let info = reader.next_frame(&mut pixels).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
-    pixels.truncate(info.buffer_size());
-    (info, pixels)
 }
 
 /// Colours of the first curves of a figure (the plot's palette: black, also the text's, orange,
