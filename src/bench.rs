@@ -23,7 +23,7 @@ pub struct BenchReport {
     /// Particle-steps per second of each repeat, sorted.
     pub throughputs: Vec<f64>,
     /// Share of wall time per phase over all repeats, in [`Phase::ORDER`] order.
-    pub phase_share: [f64; 9],
+    pub phase_share: [f64; Phase::ORDER.len()],
     /// Neighbour-list builds during the timed steps.
     pub builds: u64,
     /// Listed particle pairs per particle at the end.
@@ -68,7 +68,12 @@ impl BenchReport {
         Phase::ORDER
             .iter()
             .zip(self.phase_share)
-            .filter(|(phase, _)| matches!(phase, Phase::VoidFraction | Phase::FluidSolve | Phase::Hydrodynamics))
+            .filter(|(phase, _)| {
+                matches!(
+                    phase,
+                    Phase::Publish | Phase::VoidFraction | Phase::FluidSolve | Phase::Hydrodynamics | Phase::Collect
+                )
+            })
             .map(|(_, share)| share)
             .sum()
     }
@@ -101,7 +106,7 @@ impl BenchReport {
         if gas > 0.0 {
             let _ = writeln!(
                 s,
-                "gas share            {:.1} % of the step (void fraction + fluid solve + hydrodynamics): a coupling \
+                "gas share            {:.1} % of the step (publish, void fraction, fluid solve, hydrodynamics, collect): a coupling \
                  step costs {:.2} times the DEM work of the steps between couplings",
                 100.0 * gas,
                 gas / (1.0 - gas)
@@ -202,17 +207,17 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
     let mut heights: Vec<f64> = sim.snapshot().iter().map(|p| p.pose.position.z - sim.plan.domain.min.z).collect();
     heights.sort_by(f64::total_cmp);
     let bed_height = heights.get(heights.len() * 99 / 100).copied().unwrap_or(0.0);
-    let builds_before = sim.world.resource::<NeighbourList>().builds;
+    let builds_before = sim.world().resource::<NeighbourList>().builds;
     let mut throughputs = Vec::with_capacity(repeats);
-    let mut seconds = [0.0; 9];
+    let mut seconds = [0.0; Phase::ORDER.len()];
     for _ in 0..repeats.max(1) {
-        sim.world.resource_mut::<PhaseTimings>().restart();
+        sim.restart_timings();
         let start = Instant::now();
         for _ in 0..steps {
             sim.step();
         }
         throughputs.push((steps as f64 * particles as f64) / start.elapsed().as_secs_f64());
-        for (total, s) in seconds.iter_mut().zip(sim.world.resource::<PhaseTimings>().seconds) {
+        for (total, s) in seconds.iter_mut().zip(sim.world().resource::<PhaseTimings>().seconds) {
             *total += s;
         }
     }
@@ -225,9 +230,9 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
         threads,
         throughputs,
         phase_share: seconds.map(|s| s / total),
-        builds: sim.world.resource::<NeighbourList>().builds - builds_before,
-        pairs_per_particle: sim.world.resource::<NeighbourList>().pairs.len() as f64 / particles as f64,
-        contacts_per_particle: sim.world.resource::<ContactResults>().contact_count().0 as f64 / particles as f64,
+        builds: sim.world().resource::<NeighbourList>().builds - builds_before,
+        pairs_per_particle: sim.world().resource::<NeighbourList>().pairs.len() as f64 / particles as f64,
+        contacts_per_particle: sim.world().resource::<ContactResults>().contact_count().0 as f64 / particles as f64,
         bed_height,
         kinetic_per_particle: (kinetic_before, sim.energy().kinetic() / particles as f64),
         peak_memory: peak_memory(),

@@ -136,10 +136,11 @@ impl RunOutputs {
         self.frames
             .add(sim.time(), &name, &particles_vtp(&sim.snapshot()))
             .with_context(|| format!("cannot write {name}"))?;
-        if let Some(gas) = sim.world.get_resource::<GasFields>() {
-            let name = format!("gas_{:08}.vti", sim.step_count());
+        let (step, time) = (sim.step_count(), sim.time());
+        if let Some(gas) = sim.world().get_resource::<GasFields>() {
+            let name = format!("gas_{step:08}.vti");
             self.gas_frames
-                .add(sim.time(), &name, &gas_vti(gas))
+                .add(time, &name, &gas_vti(gas))
                 .with_context(|| format!("cannot write {name}"))?;
         }
         Ok(())
@@ -182,21 +183,22 @@ fn sample_header(plan: &RunPlan, sampling: SamplingPlan, particles: usize) -> Sa
 
 fn log_line(sim: &mut Simulation) -> LogLine {
     let energy = sim.energy();
-    let results = sim.world.resource::<ContactResults>();
+    let (step, time, width) = (sim.step_count(), sim.time(), sim.plan.shape.width());
+    let world = sim.world();
+    let results = world.resource::<ContactResults>();
     let (contacts_particle, contacts_wall) = results.contact_count();
     let max_overlap = results.max_overlap();
     LogLine {
-        step: sim.step_count(),
-        time: sim.time(),
+        step,
+        time,
         energy,
         contacts_particle,
         contacts_wall,
-        max_overlap_over_width: max_overlap / sim.plan.shape.width(),
-        neighbour_builds: sim.world.resource::<NeighbourList>().builds,
-        gas: sim
-            .world
+        max_overlap_over_width: max_overlap / width,
+        neighbour_builds: world.resource::<NeighbourList>().builds,
+        gas: world
             .get_resource::<GasFields>()
-            .map(|gas| gas_balance(gas, sim.world.resource::<GasSettings>().density)),
+            .map(|gas| gas_balance(gas, world.resource::<GasSettings>().density)),
     }
 }
 

@@ -16,7 +16,7 @@ use spheroflow_systems::hydrodynamics::{SlipState, VoidFractionState, compute_dr
 use spheroflow_systems::integrate::Gravity;
 use spheroflow_systems::lift::{LiftModel, compute_lift};
 use spheroflow_systems::neighbours::NeighbourList;
-use spheroflow_systems::particle_arrays::ParticleArrays;
+use spheroflow_systems::particle_arrays::{ParticleArrays, collect_hydrodynamic_forces, publish_motion, publish_state};
 use spheroflow_systems::pitching_torque::{TorqueModel, compute_pitching_torque};
 use spheroflow_systems::rotational_torque::{RotationalTorqueModel, compute_rotational_torque};
 use spheroflow_systems::schedule::{Motion, Phase, PhaseTimings, StepBuilder, SystemCatalog};
@@ -81,9 +81,14 @@ pub struct ParticleInit {
 }
 
 /// A world, its step schedule and its thread pool.
+///
+/// While it steps, the particle state lives in the [`ParticleArrays`] resource; the particle
+/// components are brought up to date when the world is read through [`Self::world`] or
+/// [`Self::world_mut`], and components changed through [`Self::world_mut`] are taken up by the
+/// next step.
 pub struct Simulation {
     /// The ECS world: particle entities and model resources.
-    pub world: World,
+    world: World,
     schedule: Schedule,
     /// The systems of the step, by phase.
     pub catalog: SystemCatalog,
@@ -249,6 +254,7 @@ impl Simulation {
         let mut builder = StepBuilder::with_motion(motion);
         if world.contains_resource::<GasFields>() {
             builder
+                .add_coupled(Phase::Publish, publish_motion)
                 .add_coupled(Phase::VoidFraction, map_void_fraction)
                 .add_coupled(Phase::FluidSolve, solve_gas);
             if world.contains_resource::<KEpsilonSettings>() {
@@ -266,6 +272,7 @@ impl Simulation {
             if world.contains_resource::<RotationalTorqueModel>() {
                 builder.add_coupled(Phase::Hydrodynamics, compute_rotational_torque);
             }
+            builder.add_coupled(Phase::Collect, collect_hydrodynamic_forces);
         }
         let (mut schedule, catalog) = if timed { builder.with_timings() } else { builder }.finish();
         schedule.initialize(world).expect("the step graph has no cycles");
@@ -276,6 +283,31 @@ impl Simulation {
     pub fn enable_timings(&mut self) {
         self.world.insert_resource(PhaseTimings::default());
         (self.schedule, self.catalog) = Self::build_schedule(&mut self.world, true);
+    }
+
+    /// The world, with the particle components holding the current state.
+    pub fn world(&mut self) -> &World {
+        self.publish();
+        &self.world
+    }
+
+    /// The world to change, with the particle components holding the current state; whatever is
+    /// changed in them is what the next step starts from.
+    pub fn world_mut(&mut self) -> &mut World {
+        self.publish();
+        self.world.resource_mut::<ParticleArrays>().live = false;
+        &mut self.world
+    }
+
+    /// Copy the arrays' state into the particle components, when they are behind.
+    fn publish(&mut self) {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| publish_state(&mut self.world));
+    }
+
+    /// Start the phase timings afresh (see [`Self::enable_timings`]).
+    pub fn restart_timings(&mut self) {
+        self.world.resource_mut::<PhaseTimings>().restart();
     }
 
     /// Advance one DEM step.
@@ -316,6 +348,7 @@ impl Simulation {
 
     /// Energies and speeds of the bed.
     pub fn energy(&mut self) -> BedEnergy {
+        self.publish();
         let g = self.plan.scenario.gravity;
         BedEnergy::measure(&mut self.world, g)
     }
@@ -327,6 +360,7 @@ impl Simulation {
 
     /// Copy of every particle's state, in index order.
     pub fn snapshot(&mut self) -> Vec<ParticleSnapshot> {
+        self.publish();
         let mut q = self
             .world
             .query::<(&Shape, &Pose, &Velocity, &AngularMomentum, &ContactForce, &HydroForce)>();

@@ -392,7 +392,7 @@ pub fn check_stability(sim: &mut Simulation, limits: &GuardSpec) -> Result<(), I
 fn first_failure(sim: &mut Simulation, limits: &GuardSpec) -> Option<Failure> {
     // The gas first: a non-finite gas value reaches the drag of every particle in its cell
     // within one coupling step, so it is the cause where both are found.
-    if let Some(gas) = sim.world.get_resource::<GasFields>()
+    if let Some(gas) = sim.world().get_resource::<GasFields>()
         && let Some(f) = non_finite_gas(gas)
     {
         return Some(f);
@@ -404,7 +404,7 @@ fn first_failure(sim: &mut Simulation, limits: &GuardSpec) -> Option<Failure> {
     if let Some(f) = deepest_overlap(sim, limits.max_overlap) {
         return Some(f);
     }
-    let world = &sim.world;
+    let world = sim.world();
     let gas = world.get_resource::<GasFields>()?;
     let settings = world.get_resource::<GasSettings>()?;
     if let Some(f) = courant(gas, settings.time_step, limits.max_cfl) {
@@ -423,13 +423,12 @@ fn first_failure(sim: &mut Simulation, limits: &GuardSpec) -> Option<Failure> {
 /// The first particle, in index order, with a non-finite quantity or a centre outside the box
 /// (for one particle, a non-finite quantity first).
 fn particle_failure(sim: &mut Simulation, domain: &Domain) -> Option<Failure> {
-    let mut query = sim
-        .world
-        .query::<(&Pose, &Velocity, &AngularMomentum, &ContactForce, &HydroForce)>();
+    let world = sim.world();
+    let mut query = world.try_query::<(&Pose, &Velocity, &AngularMomentum, &ContactForce, &HydroForce)>()?;
     // Every particle has the same components, so the table chunks hold the particles in index
     // order, as the snapshot and the checkpoint list them.
     let mut start = 0;
-    for (poses, velocities, momenta, contacts, hydro) in query.contiguous_iter(&sim.world).ok()? {
+    for (poses, velocities, momenta, contacts, hydro) in query.contiguous_iter(world).ok()? {
         let non_finite = |r: usize| {
             let vector = |quantity, v: DVec3| (!v.is_finite()).then_some((quantity, [v.x, v.y, v.z, 0.0]));
             let q = poses[r].orientation;
@@ -550,12 +549,12 @@ fn sum_is_finite(values: &[f64]) -> bool {
 }
 
 /// The deepest overlap when it is over `limit` times the width; particle indices are query rows.
-fn deepest_overlap(sim: &Simulation, limit: f64) -> Option<Failure> {
-    let world = &sim.world;
+fn deepest_overlap(sim: &mut Simulation, limit: f64) -> Option<Failure> {
+    let width = sim.plan.shape.width();
+    let world = sim.world();
     let results = world.get_resource::<ContactResults>()?;
     let list = world.get_resource::<NeighbourList>()?;
     let order = &world.get_resource::<ParticleArrays>()?.order;
-    let width = sim.plan.shape.width();
     // The largest overlap alone is a plain maximum; which contact has it is only looked for
     // when it is over the limit.
     if results.max_overlap() / width <= limit {

@@ -42,9 +42,9 @@ fn final_hash(text: &str, threads: usize) -> (u64, u64) {
     for _ in 0..steps {
         sim.step();
     }
-    let builds = sim.world.resource::<spheroflow_systems::neighbours::NeighbourList>().builds;
+    let builds = sim.world().resource::<spheroflow_systems::neighbours::NeighbourList>().builds;
     let mut hash = sim.state_hash();
-    if let Some(gas) = sim.world.get_resource::<GasFields>() {
+    if let Some(gas) = sim.world().get_resource::<GasFields>() {
         let turbulence = gas
             .turbulence
             .as_ref()

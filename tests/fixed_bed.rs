@@ -68,7 +68,7 @@ struct Layers {
 }
 
 fn layers(sim: &mut Simulation) -> Layers {
-    let gas = sim.world.resource::<GasFields>().clone();
+    let gas = sim.world().resource::<GasFields>().clone();
     let grid = gas.grid;
     let [nx, ny, nz] = grid.dims;
     let per_layer = nx * ny;
@@ -112,11 +112,11 @@ fn packed_bed_pressure_drop() {
         for _ in 0..9_000 {
             sim.step();
         }
-        let momentum_before = gas_momentum(sim.world.resource::<GasFields>(), RHO);
+        let momentum_before = gas_momentum(sim.world().resource::<GasFields>(), RHO);
         for _ in 0..1_000 {
             sim.step();
         }
-        let h = sim.world.resource::<GasFields>().grid.spacing.z;
+        let h = sim.world().resource::<GasFields>().grid.spacing.z;
         let l = layers(&mut sim);
         let layer_volume = AREA * h;
 
@@ -141,7 +141,7 @@ fn packed_bed_pressure_drop() {
         }
 
         // 2. The momentum budget of the column.
-        let gas = sim.world.resource::<GasFields>();
+        let gas = sim.world().resource::<GasFields>();
         let (inlet, extrapolation) = distributor_pressure(gas);
         let momentum_rate = (gas_momentum(gas, RHO) - momentum_before) / (1_000.0 * DT);
         let hydro: f64 = l.hydro.iter().sum();

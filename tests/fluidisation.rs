@@ -101,7 +101,7 @@ fn fluidised_bed_momentum_budgets() {
         }
         previous_force = force;
         if step % 10 == 0 {
-            let gas = sim.world.resource::<GasFields>();
+            let gas = sim.world().resource::<GasFields>();
             let (inlet, extrapolation) = distributor_pressure(gas);
             pressure_sum += inlet - RHO * G * HEIGHT;
             let solid = COUNT as f64 * volume;

@@ -263,23 +263,23 @@ fn bed(turbulence: &str) -> Simulation {
 /// cell arrays exactly when the model is on.
 #[test]
 fn schedule_and_output_follow_the_turbulence_key() {
-    let on = bed("");
+    let mut on = bed("");
     let order = on.system_order();
     let position = |name: &str| order.iter().position(|s| s.ends_with(name));
     let (gas, turbulence, drag) = (position("solve_gas"), position("solve_turbulence"), position("compute_drag"));
     assert!(gas.is_some() && turbulence.is_some() && drag.is_some(), "{order:?}");
     assert!(gas < turbulence && turbulence < drag, "{order:?}");
-    let vti = gas_vti(on.world.resource::<GasFields>());
+    let vti = gas_vti(on.world().resource::<GasFields>());
     for name in ["\"k\"", "\"epsilon\"", "\"eddy_viscosity\""] {
         assert!(vti.contains(&format!("Name={name}")), "no {name} array");
     }
 
-    let off = bed(", turbulence: Laminar");
+    let mut off = bed(", turbulence: Laminar");
     assert!(
         off.system_order().iter().all(|s| !s.ends_with("solve_turbulence")),
         "{:?}",
         off.system_order()
     );
-    assert!(off.world.resource::<GasFields>().turbulence.is_none());
-    assert!(!gas_vti(off.world.resource::<GasFields>()).contains("Name=\"epsilon\""));
+    assert!(off.world().resource::<GasFields>().turbulence.is_none());
+    assert!(!gas_vti(off.world().resource::<GasFields>()).contains("Name=\"epsilon\""));
 }

@@ -54,7 +54,7 @@ fn held_rod(text: &str, steps: u64) -> (GasFields, DVec3, HydroForce, Simulation
         sim.step();
     }
     let rod = sim.snapshot()[0];
-    (sim.world.resource::<GasFields>().clone(), rod.pose.axis(), rod.hydro, sim)
+    (sim.world().resource::<GasFields>().clone(), rod.pose.axis(), rod.hydro, sim)
 }
 
 #[test]

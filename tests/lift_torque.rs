@@ -223,7 +223,7 @@ fn held_rod_feels_the_closure_lift_and_torque() {
                     sim.step();
                 }
                 let rod = sim.snapshot()[0];
-                let gas = sim.world.resource::<GasFields>().clone();
+                let gas = sim.world().resource::<GasFields>().clone();
                 let cell = gas.grid.nearest_cell(rod.pose.position);
                 let slip = gas.cell_velocity(cell);
                 let voidage = gas.void_fraction[cell];
@@ -363,7 +363,7 @@ fn exchange_carries_the_lift_reaction() {
         sim.step();
     }
     let lift: DVec3 = sim.snapshot().iter().map(|p| p.hydro.lift).sum();
-    let gas = sim.world.resource::<GasFields>();
+    let gas = sim.world().resource::<GasFields>();
     let volume = gas.grid.cell_volume();
     let fed: DVec3 = gas.exchange.explicit_force.iter().map(|f| *f * volume).sum();
     assert!(lift.length() > 0.0);
@@ -395,7 +395,7 @@ fn lift_and_torque_are_thread_count_independent() {
             sim.step();
         }
         let explicit: Vec<[u64; 3]> = sim
-            .world
+            .world()
             .resource::<GasFields>()
             .exchange
             .explicit_force

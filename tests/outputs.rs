@@ -129,8 +129,8 @@ fn check_prints_the_schedule_in_order() {
     let (ok, stdout, stderr) = spheroflow(&["check", scenario.to_str().unwrap()]);
     assert!(ok, "{stderr}");
     let order = [
-        "integrate_first_half",
         "gather_particles",
+        "integrate_first_half",
         "update_neighbours",
         "compute_contacts",
         "integrate_second_half",

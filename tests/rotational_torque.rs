@@ -124,7 +124,7 @@ Scenario(
         assert!((omega.normalize() - omega0.normalize()).length() < 1e-12, "ω turned: {omega}");
         assert_eq!(sphere.pose.position, start, "the sphere moved");
     }
-    let gas = sim.world.resource::<GasFields>();
+    let gas = sim.world().resource::<GasFields>();
     assert!(gas.u.iter().chain(&gas.v).chain(&gas.w).all(|u| *u == 0.0), "the gas moved");
 }
 
@@ -160,7 +160,7 @@ fn held_rod_feels_the_power_law_rotational_torque() {
             // ω is the given one up to the round trip through L = I ω at creation.
             let spinning = rod.velocity.angular;
             assert!((spinning - omega).length() < 1e-12 * omega.length(), "ω = {spinning}");
-            let gas = sim.world.resource::<GasFields>().clone();
+            let gas = sim.world().resource::<GasFields>().clone();
             let cell = gas.grid.nearest_cell(rod.pose.position);
             let vorticity = gas.cell_vorticity(cell);
             assert!(

@@ -80,7 +80,7 @@ fn poured_bed_settles_to_a_plausible_packing() {
         1e-4 * m * g * r
     );
 
-    let max_overlap = sim.world.resource::<ContactResults>().max_overlap();
+    let max_overlap = sim.world().resource::<ContactResults>().max_overlap();
     assert!(
         max_overlap < 0.01 * width,
         "max overlap {:.3e} m = {:.2} % of the width",

@@ -136,8 +136,9 @@ fn with_particle<C: bevy_ecs::component::Component<Mutability = bevy_ecs::compon
     index: usize,
     change: impl FnOnce(&mut C),
 ) {
-    let mut query = sim.world.query::<&mut C>();
-    let mut component = query.iter_mut(&mut sim.world).nth(index).expect("the particle exists");
+    let world = sim.world_mut();
+    let mut query = world.query::<&mut C>();
+    let mut component = query.iter_mut(world).nth(index).expect("the particle exists");
     change(&mut component);
 }
 
@@ -157,11 +158,11 @@ fn a_healthy_bed_with_gas_passes() {
             sim.step();
         }
         check_on(2, &mut sim, &GuardSpec::default()).unwrap_or_else(|e| panic!("{e}"));
-        let results = sim.world.resource::<spheroflow_systems::contact::ContactResults>();
+        let results = sim.world().resource::<spheroflow_systems::contact::ContactResults>();
         deepest = deepest.max(results.max_overlap());
     }
     assert!(deepest > 0.0, "the rods never touched: the overlap guard was not exercised");
-    let gas = sim.world.resource::<GasFields>();
+    let gas = sim.world().resource::<GasFields>();
     assert!(gas.last_solve.is_some_and(|r| r.converged), "the gas did not run");
 }
 
@@ -285,7 +286,7 @@ fn a_wall_overlap_above_the_limit_is_found() {
 #[test]
 fn non_finite_gas_values_are_found() {
     let failure = failure_of(100, Some(Turbulence::Laminar), &GuardSpec::default(), |sim| {
-        let mut gas = sim.world.resource_mut::<GasFields>();
+        let mut gas = sim.world_mut().resource_mut::<GasFields>();
         let cell = gas.grid.flat(1, 2, 1);
         gas.pressure[cell] = f64::NAN;
         let face = gas.z_face(2, 1, 1);
@@ -302,7 +303,7 @@ fn non_finite_gas_values_are_found() {
         other => panic!("{other:?}"),
     }
     let failure = failure_of(100, Some(Turbulence::KEpsilon), &GuardSpec::default(), |sim| {
-        let mut gas = sim.world.resource_mut::<GasFields>();
+        let mut gas = sim.world_mut().resource_mut::<GasFields>();
         let cell = gas.grid.flat(3, 0, 1);
         gas.turbulence.as_mut().expect("k–ε fields").k[cell] = f64::NAN;
     });
@@ -317,7 +318,7 @@ fn non_finite_gas_values_are_found() {
 #[test]
 fn a_courant_number_above_the_limit_is_found() {
     let failure = failure_of(100, Some(Turbulence::Laminar), &GuardSpec::default(), |sim| {
-        let mut gas = sim.world.resource_mut::<GasFields>();
+        let mut gas = sim.world_mut().resource_mut::<GasFields>();
         let face = gas.x_face(1, 2, 1);
         gas.u[face] = 200.0;
     });
@@ -343,7 +344,7 @@ fn a_courant_number_above_the_limit_is_found() {
 #[test]
 fn an_unconverged_pressure_solve_is_found() {
     let unconverged = |sim: &mut Simulation| {
-        sim.world.resource_mut::<GasFields>().last_solve = Some(SolveReport {
+        sim.world_mut().resource_mut::<GasFields>().last_solve = Some(SolveReport {
             iterations: 10_000,
             relative_residual: 3e-5,
             converged: false,
@@ -377,7 +378,7 @@ fn any_non_finite(sim: &mut Simulation) -> bool {
     let particles = sim.snapshot().iter().any(|p| {
         !(p.pose.position.is_finite() && p.velocity.linear.is_finite() && p.angular_momentum.is_finite() && p.pose.orientation.is_finite())
     });
-    let gas = sim.world.resource::<GasFields>();
+    let gas = sim.world().resource::<GasFields>();
     particles
         || gas
             .u

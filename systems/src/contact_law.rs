@@ -155,21 +155,78 @@ impl ContactLaw {
         PI * (reduced_mass / self.normal_stiffness).sqrt()
     }
 
-    /// Evaluate the law for one contact over a step `dt`, updating its history.
+    /// The law for contacts of reduced mass `m*` and rolling radius `R_r`, with the constants that
+    /// depend only on them worked out once: `η_n = 2 ζ √(m* k_n)`, `η_t`, `k_r = k_t R_r²` and
+    /// `μ_r R_r`. A bed of equal particles needs one for all its pairs.
+    pub fn prepare(&self, reduced_mass: f64, rolling_radius: f64) -> PairLaw {
+        let eta_n = 2.0 * self.damping_ratio * (reduced_mass * self.normal_stiffness).sqrt();
+        PairLaw {
+            normal_stiffness: self.normal_stiffness,
+            tangential_stiffness: self.tangential_stiffness,
+            normal_damping: eta_n,
+            tangential_damping: self.tangential_damping_ratio * eta_n,
+            friction: self.friction,
+            rolling_cap_per_force: self.rolling_friction * rolling_radius,
+            rolling_stiffness: self.tangential_stiffness * rolling_radius * rolling_radius,
+            rolling: self.rolling,
+        }
+    }
+
+    /// Evaluate the law for one contact over a step `dt`, updating its history (see
+    /// [`PairLaw::respond`]).
+    #[inline]
+    pub fn respond(&self, k: &ContactKinematics, history: &mut ContactHistory, dt: f64) -> ContactResponse {
+        self.prepare(k.reduced_mass, k.rolling_radius)
+            .respond(k.normal, k.overlap, k.relative_velocity, k.relative_spin, history, dt)
+    }
+}
+
+/// A [`ContactLaw`] resolved for one kind of pair (its reduced mass and rolling radius).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairLaw {
+    /// `k_n` (N/m).
+    pub normal_stiffness: f64,
+    /// `k_t` (N/m).
+    pub tangential_stiffness: f64,
+    /// `η_n = 2 ζ √(m* k_n)` (kg/s).
+    pub normal_damping: f64,
+    /// `η_t` (kg/s).
+    pub tangential_damping: f64,
+    /// `μ`.
+    pub friction: f64,
+    /// `μ_r R_r` (m): the rolling cap per unit normal force.
+    pub rolling_cap_per_force: f64,
+    /// `k_r = k_t R_r²` (N m).
+    pub rolling_stiffness: f64,
+    /// Rolling-friction model.
+    pub rolling: RollingModel,
+}
+
+impl PairLaw {
+    /// Evaluate the law for one contact over a step `dt`, updating its history; `normal` is the
+    /// unit normal from i towards j, `overlap` `δ_n > 0`, `relative_velocity` that of i's
+    /// material point at the contact minus j's, `relative_spin` `ω_i − ω_j`.
     ///
     /// Normal: `F_n = −(k_n δ_n + η_n v_n) n`, magnitude clamped at zero (never attractive).
     /// Tangential: `δ_t ← δ_t + v_t dt`, trial `F_t = −k_t δ_t − η_t v_t`, capped at `μ |F_n|`
     /// keeping its direction, with `δ_t` shrunk so that `−k_t δ_t − η_t v_t` equals the capped
     /// force. Rolling per [`RollingModel`].
     #[inline]
-    pub fn respond(&self, k: &ContactKinematics, history: &mut ContactHistory, dt: f64) -> ContactResponse {
-        let n = k.normal;
-        let eta_n = 2.0 * self.damping_ratio * (k.reduced_mass * self.normal_stiffness).sqrt();
-        let v_n = k.relative_velocity.dot(n);
-        let f_n = (self.normal_stiffness * k.overlap + eta_n * v_n).max(0.0);
+    pub fn respond(
+        &self,
+        n: DVec3,
+        overlap: f64,
+        relative_velocity: DVec3,
+        relative_spin: DVec3,
+        history: &mut ContactHistory,
+        dt: f64,
+    ) -> ContactResponse {
+        let eta_n = self.normal_damping;
+        let v_n = relative_velocity.dot(n);
+        let f_n = (self.normal_stiffness * overlap + eta_n * v_n).max(0.0);
 
-        let eta_t = self.tangential_damping_ratio * eta_n;
-        let v_t = k.relative_velocity - v_n * n;
+        let eta_t = self.tangential_damping;
+        let v_t = relative_velocity - v_n * n;
         let mut delta_t = into_plane(history.tangential, n) + v_t * dt;
         let mut f_t = -self.tangential_stiffness * delta_t - eta_t * v_t;
         let cap = self.friction * f_n;
@@ -180,13 +237,12 @@ impl ContactLaw {
         }
         history.tangential = delta_t;
 
-        let rolling_cap = self.rolling_friction * k.rolling_radius * f_n;
-        let spin = k.relative_spin - k.relative_spin.dot(n) * n;
+        let rolling_cap = self.rolling_cap_per_force * f_n;
+        let spin = relative_spin - relative_spin.dot(n) * n;
         let rolling_torque = match self.rolling {
             RollingModel::None => DVec3::ZERO,
             RollingModel::Epsd2 => {
-                let k_r = self.tangential_stiffness * k.rolling_radius * k.rolling_radius;
-                let mut m = into_plane(history.rolling, n) - k_r * spin * dt;
+                let mut m = into_plane(history.rolling, n) - self.rolling_stiffness * spin * dt;
                 let m2 = m.length_squared();
                 if m2 > rolling_cap * rolling_cap {
                     m *= rolling_cap / m2.sqrt();

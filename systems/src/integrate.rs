@@ -4,10 +4,12 @@
 //! First half: `v ← v + (F/m) Δt/2`, `r ← r + v Δt`, `L ← L + T Δt/2`, free-rotor update of `q` over
 //! `Δt`. Second half, after the forces of the new positions: `v ← v + (F/m) Δt/2`,
 //! `L ← L + T Δt/2`. `F` is contact + hydrodynamic + gravity `m g`; `T` is contact + hydrodynamic.
+//! Both halves advance the particle arrays, the live state between coupling steps
+//! (`particle_arrays`).
 
-use crate::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
+use crate::components::axis_of;
 use crate::free_rotor;
-use crate::shape::MassProperties;
+use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays};
 use crate::time::TimeStep;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
@@ -18,64 +20,46 @@ use serde::{Deserialize, Serialize};
 #[derive(Resource, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Gravity(pub DVec3);
 
-/// What the integrator advances.
-type MotionQuery<'w, 's> = Query<
-    'w,
-    's,
+/// First half of the step on the arrays: half kick, drift, rotor; the geometry's axis follows
+/// the new orientation.
+pub fn integrate_first_half(mut arrays: ResMut<ParticleArrays>, step: Res<TimeStep>, gravity: Res<Gravity>) {
+    let (dt, g) = (step.dt, gravity.0);
+    let arrays = arrays.as_mut();
+    arrays.published = false;
     (
-        &'static mut Pose,
-        &'static mut Velocity,
-        &'static mut AngularMomentum,
-        &'static MassProperties,
-        &'static ContactForce,
-        &'static HydroForce,
-    ),
->;
-
-/// Run `kick` on every particle in parallel, table by table.
-fn for_each_particle(
-    particles: &mut MotionQuery,
-    kick: impl Fn(&mut Pose, &mut Velocity, &mut AngularMomentum, &MassProperties, DVec3, DVec3) + Sync,
-) {
-    for (mut pose, mut velocity, mut momentum, mass, contact, hydro) in
-        particles.contiguous_iter_mut().expect("particle components are table-stored")
-    {
-        (
-            pose.bypass_change_detection(),
-            velocity.bypass_change_detection(),
-            momentum.bypass_change_detection(),
-            mass,
-            contact,
-            hydro,
-        )
-            .into_par_iter()
-            .with_min_len(512)
-            .for_each(|(pose, velocity, momentum, mass, contact, hydro)| {
-                let force = contact.force + hydro.total_force();
-                let torque = contact.torque + hydro.torque;
-                kick(pose, velocity, momentum, mass, force, torque);
-            });
-    }
+        &mut arrays.geometry,
+        &mut arrays.motion,
+        &mut arrays.rotation,
+        &arrays.load,
+        &arrays.mass,
+    )
+        .into_par_iter()
+        .with_min_len(PARTICLE_CHUNK)
+        .for_each(|(geometry, motion, rotation, load, mass)| {
+            let force = load.contact_force + load.hydro_force;
+            let torque = load.contact_torque + load.hydro_torque;
+            motion.velocity += (force * mass.inverse_mass + g) * (0.5 * dt);
+            geometry.position += motion.velocity * dt;
+            rotation.angular_momentum += torque * (0.5 * dt);
+            rotation.orientation = free_rotor::rotate(rotation.orientation, rotation.angular_momentum, mass, dt);
+            motion.angular_velocity = free_rotor::angular_velocity(rotation.orientation, rotation.angular_momentum, mass);
+            geometry.axis = axis_of(rotation.orientation);
+        });
 }
 
-/// First half of the step: half kick, drift, rotor.
-pub fn integrate_first_half(mut particles: MotionQuery, step: Res<TimeStep>, gravity: Res<Gravity>) {
+/// Second half of the step on the arrays: half kick with the new forces.
+pub fn integrate_second_half(mut arrays: ResMut<ParticleArrays>, step: Res<TimeStep>, gravity: Res<Gravity>) {
     let (dt, g) = (step.dt, gravity.0);
-    for_each_particle(&mut particles, |pose, velocity, momentum, mass, force, torque| {
-        velocity.linear += (force * mass.inverse_mass + g) * (0.5 * dt);
-        pose.position += velocity.linear * dt;
-        momentum.0 += torque * (0.5 * dt);
-        pose.orientation = free_rotor::rotate(pose.orientation, momentum.0, mass, dt);
-        velocity.angular = free_rotor::angular_velocity(pose.orientation, momentum.0, mass);
-    });
-}
-
-/// Second half of the step: half kick with the new forces.
-pub fn integrate_second_half(mut particles: MotionQuery, step: Res<TimeStep>, gravity: Res<Gravity>) {
-    let (dt, g) = (step.dt, gravity.0);
-    for_each_particle(&mut particles, |pose, velocity, momentum, mass, force, torque| {
-        velocity.linear += (force * mass.inverse_mass + g) * (0.5 * dt);
-        momentum.0 += torque * (0.5 * dt);
-        velocity.angular = free_rotor::angular_velocity(pose.orientation, momentum.0, mass);
-    });
+    let arrays = arrays.as_mut();
+    arrays.published = false;
+    (&mut arrays.motion, &mut arrays.rotation, &arrays.load, &arrays.mass)
+        .into_par_iter()
+        .with_min_len(PARTICLE_CHUNK)
+        .for_each(|(motion, rotation, load, mass)| {
+            let force = load.contact_force + load.hydro_force;
+            let torque = load.contact_torque + load.hydro_torque;
+            motion.velocity += (force * mass.inverse_mass + g) * (0.5 * dt);
+            rotation.angular_momentum += torque * (0.5 * dt);
+            motion.angular_velocity = free_rotor::angular_velocity(rotation.orientation, rotation.angular_momentum, mass);
+        });
 }

@@ -1,9 +1,9 @@
 //! The step as an ordered graph of phases (ARCHITECTURE "The step").
 //!
-//! `IntegrateFirstHalf → Gather → Neighbours → Contacts → VoidFraction → FluidSolve →
-//! Hydrodynamics → IntegrateSecondHalf → Clock`. Force models are systems placed in a phase; a
-//! scenario decides at start-up which models exist, and only those are added, so the printed
-//! schedule is exactly what runs.
+//! `Gather → IntegrateFirstHalf → Neighbours → Contacts → Publish → VoidFraction → FluidSolve →
+//! Hydrodynamics → Collect → IntegrateSecondHalf → Clock`. Force models are systems placed in a
+//! phase; a scenario decides at start-up which models exist, and only those are added, so the
+//! printed schedule is exactly what runs.
 
 use crate::contact::compute_contacts;
 use crate::hydrodynamics::is_coupling_step;
@@ -22,20 +22,25 @@ pub struct DemStep;
 /// The phases of one DEM step, run in this order.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Phase {
+    /// Copy the particle components into the arrays the step advances, when they are newer.
+    Gather,
     /// Half kick, drift and free-rotor update.
     IntegrateFirstHalf,
-    /// Copy particle state into the contiguous arrays the contact loops read.
-    Gather,
     /// Verlet-list maintenance.
     Neighbours,
     /// Particle–particle and particle–wall contact forces.
     Contacts,
+    /// Copy pose and velocity from the arrays into the components the gas systems read (coupling
+    /// steps only).
+    Publish,
     /// Void fraction of the gas cells (coupling steps only).
     VoidFraction,
     /// Gas solve (coupling steps only).
     FluidSolve,
     /// Drag, lift, pressure and hydrodynamic torque (coupling steps only).
     Hydrodynamics,
+    /// Take the hydrodynamic forces from the components into the arrays (coupling steps only).
+    Collect,
     /// Half kick with the new forces.
     IntegrateSecondHalf,
     /// Clock advance.
@@ -44,14 +49,16 @@ pub enum Phase {
 
 impl Phase {
     /// All phases in execution order.
-    pub const ORDER: [Phase; 9] = [
-        Phase::IntegrateFirstHalf,
+    pub const ORDER: [Phase; 11] = [
         Phase::Gather,
+        Phase::IntegrateFirstHalf,
         Phase::Neighbours,
         Phase::Contacts,
+        Phase::Publish,
         Phase::VoidFraction,
         Phase::FluidSolve,
         Phase::Hydrodynamics,
+        Phase::Collect,
         Phase::IntegrateSecondHalf,
         Phase::Clock,
     ];
@@ -100,7 +107,7 @@ impl Default for StepBuilder {
 pub struct PhaseTimings {
     last: Option<std::time::Instant>,
     /// Seconds per phase, in [`Phase::ORDER`] order.
-    pub seconds: [f64; 9],
+    pub seconds: [f64; Phase::ORDER.len()],
 }
 
 impl PhaseTimings {
@@ -116,7 +123,7 @@ impl PhaseTimings {
     /// Forget the start mark (call before timing a new batch of steps).
     pub fn restart(&mut self) {
         self.last = None;
-        self.seconds = [0.0; 9];
+        self.seconds = [0.0; Phase::ORDER.len()];
     }
 }
 
@@ -137,11 +144,11 @@ impl StepBuilder {
             phases: Phase::ORDER.iter().map(|p| (*p, Vec::new())).collect(),
             timed: false,
         };
+        builder.add(Phase::Gather, gather_particles);
         if motion == Motion::Free {
             builder.add(Phase::IntegrateFirstHalf, integrate_first_half);
         }
         builder
-            .add(Phase::Gather, gather_particles)
             .add(Phase::Neighbours, update_neighbours)
             .add(Phase::Contacts, compute_contacts);
         if motion == Motion::Free {
