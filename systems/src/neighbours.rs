@@ -14,7 +14,7 @@
 
 use crate::contact_law::ContactHistory;
 use crate::domain::{Domain, Wall};
-use crate::particle_arrays::{ParticleArrays, ParticleGeometry};
+use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays, ParticleGeometry};
 use crate::segment::closest_points;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
@@ -76,12 +76,6 @@ pub struct NeighbourList {
     reference_axis: Vec<DVec3>,
     /// Number of builds so far.
     pub builds: u64,
-    /// Cell index of each particle at the last build (scratch).
-    cell_of: Vec<u32>,
-    /// Particles sorted by cell (scratch).
-    cell_members: Vec<u32>,
-    /// `cell_members[cell_start[c]..cell_start[c + 1]]` are the particles in cell `c` (scratch).
-    cell_start: Vec<u32>,
 }
 
 impl NeighbourList {
@@ -100,9 +94,6 @@ impl NeighbourList {
             reference_position: Vec::new(),
             reference_axis: Vec::new(),
             builds: 0,
-            cell_of: Vec::new(),
-            cell_members: Vec::new(),
-            cell_start: Vec::new(),
         }
     }
 
@@ -132,19 +123,26 @@ impl NeighbourList {
     pub fn rebuild(&mut self, arrays: &mut ParticleArrays, domain: &Domain) {
         let n = arrays.len();
         let same_particles = n == self.reference_position.len();
-        let reach = arrays.geometry.iter().map(|s| 2.0 * (s.half_shaft + s.radius)).fold(0.0, f64::max) + self.skin;
+        let reach = arrays
+            .geometry
+            .par_iter()
+            .map(|s| 2.0 * (s.half_shaft + s.radius))
+            .reduce(|| 0.0, f64::max)
+            + self.skin;
         let grid = CellGrid::new(domain, reach, n);
-        self.bin(&arrays.geometry, &grid);
-        // Renumber in cell order: new index k is old index cell_members[k].
-        let permutation = std::mem::take(&mut self.cell_members);
+        let (cell_of, cell_start, permutation) = bin(&arrays.geometry, &grid);
+        // Renumber in cell order: new index k is old index permutation[k].
         let (old_pairs, old_history, old_walls, old_wall_history) = if same_particles {
             self.renumbered_history(&permutation)
         } else {
             Default::default()
         };
         arrays.permute(&permutation);
-        self.cell_of = permutation.iter().map(|&p| self.cell_of[p as usize]).collect();
-        self.cell_members = (0..n as u32).collect();
+        let cell_of: Vec<u32> = permutation
+            .par_iter()
+            .with_min_len(PARTICLE_CHUNK)
+            .map(|&p| cell_of[p as usize])
+            .collect();
         let old_offsets = offsets(n, old_pairs.iter().map(|p| p.first));
         let states = &arrays.geometry[..];
 
@@ -157,19 +155,25 @@ impl NeighbourList {
                 let mut partners = Vec::new();
                 for i in c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n) {
                     partners.clear();
-                    self.partners_of(i, states, &grid, skin, &mut partners);
-                    partners.sort_unstable();
+                    partners_of(i, cell_of[i], states, &grid, &cell_start, skin, &mut partners);
+                    // The old pairs of i and its partners are both sorted by the second particle:
+                    // one merge carries the histories over.
                     let range = old_offsets[i] as usize..old_offsets[i + 1] as usize;
+                    let (old, old_h) = (&old_pairs[range.clone()], &old_history[range]);
+                    let mut o = 0;
                     for &j in &partners {
-                        let pair = ParticlePair {
+                        while o < old.len() && old[o].second < j {
+                            o += 1;
+                        }
+                        let carried = if o < old.len() && old[o].second == j {
+                            old_h[o]
+                        } else {
+                            ContactHistory::default()
+                        };
+                        pairs.push(ParticlePair {
                             first: i as u32,
                             second: j,
-                        };
-                        let carried = old_pairs[range.clone()]
-                            .binary_search(&pair)
-                            .map(|k| old_history[range.start + k])
-                            .unwrap_or_default();
-                        pairs.push(pair);
+                        });
                         history.push(carried);
                     }
                 }
@@ -185,8 +189,8 @@ impl NeighbourList {
         self.first_offsets = offsets(n, self.pairs.iter().map(|p| p.first));
         self.index_second_roles(n);
         self.rebuild_walls(states, domain, &old_walls, &old_wall_history);
-        self.reference_position = states.iter().map(|s| s.position).collect();
-        self.reference_axis = states.iter().map(|s| s.axis).collect();
+        self.reference_position = states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.position).collect();
+        self.reference_axis = states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.axis).collect();
         self.builds += 1;
     }
 
@@ -198,7 +202,7 @@ impl NeighbourList {
         }
         let mut pairs: Vec<(ParticlePair, ContactHistory)> = self
             .pairs
-            .iter()
+            .par_iter()
             .zip(&self.pair_history)
             .filter(|(_, h)| **h != ContactHistory::default())
             .map(|(p, h)| {
@@ -212,10 +216,10 @@ impl NeighbourList {
                 )
             })
             .collect();
-        pairs.sort_unstable_by_key(|(p, _)| *p);
+        pairs.par_sort_unstable_by_key(|(p, _)| *p);
         let mut walls: Vec<(WallPair, WallHistory)> = self
             .wall_pairs
-            .iter()
+            .par_iter()
             .zip(&self.wall_history)
             .filter(|(_, h)| **h != WallHistory::default())
             .map(|(p, h)| {
@@ -228,59 +232,10 @@ impl NeighbourList {
                 )
             })
             .collect();
-        walls.sort_unstable_by_key(|(p, _)| *p);
-        let (pairs, history) = pairs.into_iter().unzip();
-        let (walls, wall_history) = walls.into_iter().unzip();
+        walls.par_sort_unstable_by_key(|(p, _)| *p);
+        let (pairs, history) = pairs.into_par_iter().unzip();
+        let (walls, wall_history) = walls.into_par_iter().unzip();
         (pairs, history, walls, wall_history)
-    }
-
-    /// Sort particle indices into the cells of `grid` (counting sort, deterministic).
-    fn bin(&mut self, states: &[ParticleGeometry], grid: &CellGrid) {
-        self.cell_of.clear();
-        self.cell_of.extend(states.iter().map(|s| grid.cell_index(s.position)));
-        self.cell_start.clear();
-        self.cell_start.resize(grid.cell_count() + 1, 0);
-        for &c in &self.cell_of {
-            self.cell_start[c as usize + 1] += 1;
-        }
-        for c in 0..grid.cell_count() {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
-        let mut fill = self.cell_start.clone();
-        self.cell_members.clear();
-        self.cell_members.resize(states.len(), 0);
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            self.cell_members[fill[c as usize] as usize] = i as u32;
-            fill[c as usize] += 1;
-        }
-    }
-
-    /// Particles `j > i` whose axes come within `R_i + R_j + skin` of particle `i`'s axis.
-    fn partners_of(&self, i: usize, states: &[ParticleGeometry], grid: &CellGrid, skin: f64, out: &mut Vec<u32>) {
-        let si = &states[i];
-        let [cx, cy, cz] = grid.cell_coords(self.cell_of[i]);
-        for z in cz.saturating_sub(1)..=(cz + 1).min(grid.dims[2] - 1) {
-            for y in cy.saturating_sub(1)..=(cy + 1).min(grid.dims[1] - 1) {
-                for x in cx.saturating_sub(1)..=(cx + 1).min(grid.dims[0] - 1) {
-                    let c = grid.flat(x, y, z);
-                    for &j in &self.cell_members[self.cell_start[c] as usize..self.cell_start[c + 1] as usize] {
-                        if j as usize <= i {
-                            continue;
-                        }
-                        let sj = &states[j as usize];
-                        let contact_range = si.radius + sj.radius + skin;
-                        let centre_range = contact_range + si.half_shaft + sj.half_shaft;
-                        if si.position.distance_squared(sj.position) >= centre_range * centre_range {
-                            continue;
-                        }
-                        let cp = closest_points(si.position, si.axis, si.half_shaft, sj.position, sj.axis, sj.half_shaft);
-                        if cp.separation.length_squared() < contact_range * contact_range {
-                            out.push(j);
-                        }
-                    }
-                }
-            }
-        }
     }
 
     /// Build the grouping of pairs by their second particle.
@@ -307,22 +262,112 @@ impl NeighbourList {
     /// (renumbered, sorted) old wall histories.
     fn rebuild_walls(&mut self, states: &[ParticleGeometry], domain: &Domain, old_pairs: &[WallPair], old_history: &[WallHistory]) {
         let walls = domain.walls();
+        let skin = self.skin;
+        let chunks: Vec<Vec<(WallPair, WallHistory)>> = states
+            .par_chunks(BUILD_CHUNK)
+            .enumerate()
+            .map(|(c, chunk)| {
+                let mut listed = Vec::new();
+                for (k, s) in chunk.iter().enumerate() {
+                    for (w, wall) in walls.iter().enumerate() {
+                        if end_distance(wall, s) < s.radius + skin {
+                            let pair = WallPair {
+                                particle: (c * BUILD_CHUNK + k) as u32,
+                                wall: w as u8,
+                            };
+                            let carried = old_pairs.binary_search(&pair).map(|k| old_history[k]).unwrap_or_default();
+                            listed.push((pair, carried));
+                        }
+                    }
+                }
+                listed
+            })
+            .collect();
         self.wall_pairs.clear();
         self.wall_history.clear();
-        for (i, s) in states.iter().enumerate() {
-            for (w, wall) in walls.iter().enumerate() {
-                if end_distance(wall, s) < s.radius + self.skin {
-                    let pair = WallPair {
-                        particle: i as u32,
-                        wall: w as u8,
-                    };
-                    let carried = old_pairs.binary_search(&pair).map(|k| old_history[k]).unwrap_or_default();
-                    self.wall_pairs.push(pair);
-                    self.wall_history.push(carried);
-                }
-            }
+        for (pair, history) in chunks.into_iter().flatten() {
+            self.wall_pairs.push(pair);
+            self.wall_history.push(history);
         }
         self.wall_offsets = offsets(states.len(), self.wall_pairs.iter().map(|p| p.particle));
+    }
+}
+
+/// Sort particle indices into the cells of `grid` (counting sort, deterministic): the cell of each
+/// particle, the CSR starts of the cells, and the particles in cell order.
+fn bin(states: &[ParticleGeometry], grid: &CellGrid) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
+    let cell_of: Vec<u32> = states
+        .par_iter()
+        .with_min_len(PARTICLE_CHUNK)
+        .map(|s| grid.cell_index(s.position))
+        .collect();
+    let mut cell_start = vec![0u32; grid.cell_count() + 1];
+    for &c in &cell_of {
+        cell_start[c as usize + 1] += 1;
+    }
+    for c in 0..grid.cell_count() {
+        cell_start[c + 1] += cell_start[c];
+    }
+    let mut fill = cell_start.clone();
+    let mut members = vec![0u32; states.len()];
+    for (i, &c) in cell_of.iter().enumerate() {
+        members[fill[c as usize] as usize] = i as u32;
+        fill[c as usize] += 1;
+    }
+    (cell_of, cell_start, members)
+}
+
+/// The cells after a cell in flat order among its 26 neighbours, as `(dx, dy, dz)`, in
+/// increasing flat order: with the particles numbered in cell order, the members of these cells
+/// are exactly the neighbours of a particle that come after its cell.
+const FORWARD_CELLS: [[isize; 3]; 13] = [
+    [1, 0, 0],
+    [-1, 1, 0],
+    [0, 1, 0],
+    [1, 1, 0],
+    [-1, -1, 1],
+    [0, -1, 1],
+    [1, -1, 1],
+    [-1, 0, 1],
+    [0, 0, 1],
+    [1, 0, 1],
+    [-1, 1, 1],
+    [0, 1, 1],
+    [1, 1, 1],
+];
+
+/// Particles `j > i` whose axes come within `R_i + R_j + skin` of particle `i`'s axis, in
+/// increasing order, for particles numbered in cell order (`cell_start[c]..cell_start[c + 1]`
+/// are the members of cell `c`): the later members of `i`'s own cell, then the members of the
+/// cells after it in flat order (a half stencil: each pair is looked at once).
+fn partners_of(i: usize, cell: u32, states: &[ParticleGeometry], grid: &CellGrid, cell_start: &[u32], skin: f64, out: &mut Vec<u32>) {
+    let si = &states[i];
+    let mut consider = |j: usize| {
+        let sj = &states[j];
+        let contact_range = si.radius + sj.radius + skin;
+        let centre_range = contact_range + si.half_shaft + sj.half_shaft;
+        if si.position.distance_squared(sj.position) >= centre_range * centre_range {
+            return;
+        }
+        let cp = closest_points(si.position, si.axis, si.half_shaft, sj.position, sj.axis, sj.half_shaft);
+        if cp.separation.length_squared() < contact_range * contact_range {
+            out.push(j as u32);
+        }
+    };
+    let c = cell as usize;
+    for j in i + 1..cell_start[c + 1] as usize {
+        consider(j);
+    }
+    let [cx, cy, cz] = grid.cell_coords(cell);
+    for [dx, dy, dz] in FORWARD_CELLS {
+        let (x, y, z) = (cx as isize + dx, cy as isize + dy, cz as isize + dz);
+        if x < 0 || y < 0 || x >= grid.dims[0] as isize || y >= grid.dims[1] as isize || z >= grid.dims[2] as isize {
+            continue;
+        }
+        let neighbour = grid.flat(x as usize, y as usize, z as usize);
+        for j in cell_start[neighbour] as usize..cell_start[neighbour + 1] as usize {
+            consider(j);
+        }
     }
 }
 
