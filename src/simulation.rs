@@ -299,6 +299,12 @@ impl Simulation {
         &mut self.world
     }
 
+    /// A resource of the world, as it stands. The particle components may be behind the live
+    /// state: read them through [`Self::world`].
+    pub fn resource<R: Resource>(&self) -> Option<&R> {
+        self.world.get_resource::<R>()
+    }
+
     /// Copy the arrays' state into the particle components, when they are behind.
     fn publish(&mut self) {
         let pool = Arc::clone(&self.pool);

@@ -392,7 +392,7 @@ pub fn check_stability(sim: &mut Simulation, limits: &GuardSpec) -> Result<(), I
 fn first_failure(sim: &mut Simulation, limits: &GuardSpec) -> Option<Failure> {
     // The gas first: a non-finite gas value reaches the drag of every particle in its cell
     // within one coupling step, so it is the cause where both are found.
-    if let Some(gas) = sim.world().get_resource::<GasFields>()
+    if let Some(gas) = sim.resource::<GasFields>()
         && let Some(f) = non_finite_gas(gas)
     {
         return Some(f);
@@ -404,9 +404,8 @@ fn first_failure(sim: &mut Simulation, limits: &GuardSpec) -> Option<Failure> {
     if let Some(f) = deepest_overlap(sim, limits.max_overlap) {
         return Some(f);
     }
-    let world = sim.world();
-    let gas = world.get_resource::<GasFields>()?;
-    let settings = world.get_resource::<GasSettings>()?;
+    let gas = sim.resource::<GasFields>()?;
+    let settings = sim.resource::<GasSettings>()?;
     if let Some(f) = courant(gas, settings.time_step, limits.max_cfl) {
         return Some(f);
     }
@@ -423,6 +422,11 @@ fn first_failure(sim: &mut Simulation, limits: &GuardSpec) -> Option<Failure> {
 /// The first particle, in index order, with a non-finite quantity or a centre outside the box
 /// (for one particle, a non-finite quantity first).
 fn particle_failure(sim: &mut Simulation, domain: &Domain) -> Option<Failure> {
+    // The live state passes as a whole in one scan; only a bed that fails it is searched in the
+    // components for the first particle and quantity at fault.
+    if sim.resource::<ParticleArrays>().and_then(|a| a.finite_and_inside(domain)) == Some(true) {
+        return None;
+    }
     let world = sim.world();
     let mut query = world.try_query::<(&Pose, &Velocity, &AngularMomentum, &ContactForce, &HydroForce)>()?;
     // Every particle has the same components, so the table chunks hold the particles in index
@@ -549,12 +553,11 @@ fn sum_is_finite(values: &[f64]) -> bool {
 }
 
 /// The deepest overlap when it is over `limit` times the width; particle indices are query rows.
-fn deepest_overlap(sim: &mut Simulation, limit: f64) -> Option<Failure> {
+fn deepest_overlap(sim: &Simulation, limit: f64) -> Option<Failure> {
     let width = sim.plan.shape.width();
-    let world = sim.world();
-    let results = world.get_resource::<ContactResults>()?;
-    let list = world.get_resource::<NeighbourList>()?;
-    let order = &world.get_resource::<ParticleArrays>()?.order;
+    let results = sim.resource::<ContactResults>()?;
+    let list = sim.resource::<NeighbourList>()?;
+    let order = &sim.resource::<ParticleArrays>()?.order;
     // The largest overlap alone is a plain maximum; which contact has it is only looked for
     // when it is over the limit.
     if results.max_overlap() / width <= limit {

@@ -211,7 +211,7 @@ impl PairLaw {
     /// Tangential: `δ_t ← δ_t + v_t dt`, trial `F_t = −k_t δ_t − η_t v_t`, capped at `μ |F_n|`
     /// keeping its direction, with `δ_t` shrunk so that `−k_t δ_t − η_t v_t` equals the capped
     /// force. Rolling per [`RollingModel`].
-    #[inline]
+    #[inline(always)]
     pub fn respond(
         &self,
         n: DVec3,

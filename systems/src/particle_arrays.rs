@@ -17,6 +17,7 @@
 //! and `rank` is its inverse.
 
 use crate::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
+use crate::domain::Domain;
 use crate::shape::{MassProperties, Shape};
 use bevy_ecs::prelude::*;
 use glam::{DQuat, DVec3};
@@ -121,6 +122,34 @@ impl ParticleArrays {
     /// Whether there are no particles.
     pub fn is_empty(&self) -> bool {
         self.geometry.is_empty()
+    }
+
+    /// Whether every particle's state (centre, axis, orientation, velocities, angular momentum,
+    /// contact and hydrodynamic forces and torques) is finite and every centre lies in `domain`;
+    /// `None` when the arrays are not the live state. A finite sum of a particle's values clears
+    /// it in one test, since NaN and ±inf carry through a sum.
+    pub fn finite_and_inside(&self, domain: &Domain) -> Option<bool> {
+        if !self.live {
+            return None;
+        }
+        Some(
+            (&self.geometry, &self.motion, &self.rotation, &self.load)
+                .into_par_iter()
+                .with_min_len(4 * PARTICLE_CHUNK)
+                .all(|(g, m, r, l)| {
+                    let q = r.orientation;
+                    let sum = g.position
+                        + g.axis
+                        + m.velocity
+                        + m.angular_velocity
+                        + r.angular_momentum
+                        + l.contact_force
+                        + l.contact_torque
+                        + l.hydro_force
+                        + l.hydro_torque;
+                    (sum.element_sum() + q.x + q.y + q.z + q.w).is_finite() && domain.contains(g.position)
+                }),
+        )
     }
 
     /// Reorder so that new index `k` holds what old index `permutation[k]` held.

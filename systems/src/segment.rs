@@ -35,8 +35,14 @@ impl ClosestPoints {
     }
 }
 
+/// `a` where `c` holds, else `b`, written so that the compiler selects rather than branches.
+#[inline(always)]
+fn select(c: bool, a: f64, b: f64) -> f64 {
+    f64::from_bits((a.to_bits() & (c as u64).wrapping_neg()) | (b.to_bits() & (!c as u64).wrapping_neg()))
+}
+
 /// Closest points of segment `i` (centre `ri`, unit axis `ui`, half-length `hi`) and segment `j`.
-#[inline]
+#[inline(always)]
 pub fn closest_points(ri: DVec3, ui: DVec3, hi: f64, rj: DVec3, uj: DVec3, hj: f64) -> ClosestPoints {
     let rij = rj - ri;
     if hi == 0.0 && hj == 0.0 {
@@ -63,17 +69,19 @@ pub fn closest_points(ri: DVec3, ui: DVec3, hi: f64, rj: DVec3, uj: DVec3, hj: f
         let m0 = (a * bi - bj) / det;
         let out_i = l0.abs() - hi;
         let out_j = m0.abs() - hj;
-        if out_i <= 0.0 && out_j <= 0.0 {
-            (l0, m0)
-        } else if out_i > out_j {
-            let lambda = l0.clamp(-hi, hi);
-            let mu = (lambda * a - bj).clamp(-hj, hj);
-            ((bi + mu * a).clamp(-hi, hi), mu)
-        } else {
-            let mu = m0.clamp(-hj, hj);
-            let lambda = (bi + mu * a).clamp(-hi, hi);
-            (lambda, (lambda * a - bj).clamp(-hj, hj))
-        }
+        // Both clamped candidates are worked out and one is chosen by a select, not a branch: in
+        // a packed bed which case a pair falls in is a coin toss for the branch predictor.
+        // Clamp λ₀ first, then μ, then λ again:
+        let la = l0.clamp(-hi, hi);
+        let ma = (la * a - bj).clamp(-hj, hj);
+        let la = (bi + ma * a).clamp(-hi, hi);
+        // Clamp μ₀ first, then λ, then μ again:
+        let mb = m0.clamp(-hj, hj);
+        let lb = (bi + mb * a).clamp(-hi, hi);
+        let mb = (lb * a - bj).clamp(-hj, hj);
+        let inside = out_i <= 0.0 && out_j <= 0.0;
+        let first = out_i > out_j;
+        (select(inside, l0, select(first, la, lb)), select(inside, m0, select(first, ma, mb)))
     };
     ClosestPoints {
         lambda,
