@@ -199,9 +199,7 @@ pub fn tile_along_x(plan: &mut RunPlan, copies: usize) -> Result<()> {
 pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: usize) -> Result<BenchReport> {
     let mut sim = Simulation::new(plan, threads)?;
     let particles = sim.particle_count();
-    for _ in 0..warmup {
-        sim.step();
-    }
+    sim.steps(warmup);
     sim.enable_timings();
     let kinetic_before = sim.energy().kinetic() / particles as f64;
     let mut heights: Vec<f64> = sim.snapshot().iter().map(|p| p.pose.position.z - sim.plan.domain.min.z).collect();
@@ -213,9 +211,7 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
     for _ in 0..repeats.max(1) {
         sim.restart_timings();
         let start = Instant::now();
-        for _ in 0..steps {
-            sim.step();
-        }
+        sim.steps(steps);
         throughputs.push((steps as f64 * particles as f64) / start.elapsed().as_secs_f64());
         for (total, s) in seconds.iter_mut().zip(sim.world().resource::<PhaseTimings>().seconds) {
             *total += s;

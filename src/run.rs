@@ -235,7 +235,21 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
     );
     let clock = Instant::now();
     let mut good_step = first_step;
-    for step in first_step + 1..=steps {
+    // The steps between two events (a log line, a sample, a frame, a check of the guards, a
+    // checkpoint) run in one go; signals are looked at between them, at least every
+    // `guard_every` steps.
+    let sampling = sim.plan.sampling;
+    let next_event = |step: u64| {
+        let next_multiple = |every: u64| (step / every + 1) * every;
+        [Some(log_every), Some(guard_every), vtk_every, checkpoint_every]
+            .into_iter()
+            .flatten()
+            .map(next_multiple)
+            .chain(sampling.map(|s| s.next_sample_after(step)))
+            .fold(steps, u64::min)
+    };
+    let mut step = first_step;
+    while step < steps {
         if came_to_rest {
             // Continued from the checkpoint of a run that ended at rest: it is finished.
             break;
@@ -253,7 +267,9 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
             }
             .into());
         }
-        sim.step();
+        let target = next_event(step);
+        sim.steps(target - step);
+        step = target;
         if step % log_every == 0 || step == steps {
             let line = outputs.log(&mut sim).map_err(|e| output_failed(e, &last))?;
             let elapsed = clock.elapsed().as_secs_f64();
@@ -392,9 +408,7 @@ fn last_good(plan: RunPlan, last: &LastCheckpoint, good_step: u64, threads: usiz
         Some((c, path)) => Simulation::resume(plan, c.clone(), path, threads)?,
         None => Simulation::new(plan, threads)?,
     };
-    while sim.step_count() < good_step {
-        sim.step();
-    }
+    sim.steps(good_step.saturating_sub(sim.step_count()));
     let (last_good, frame) = (out.join(LAST_GOOD_CHECKPOINT), out.join(LAST_GOOD_FRAME));
     sim.checkpoint().write(&last_good)?;
     write_atomic(&frame, particles_vtp(&sim.snapshot()).as_bytes()).with_context(|| format!("cannot write {}", frame.display()))?;

@@ -318,8 +318,18 @@ impl Simulation {
 
     /// Advance one DEM step.
     pub fn step(&mut self) {
+        self.steps(1);
+    }
+
+    /// Advance `n` DEM steps, all in one visit to the thread pool (a visit costs a hand-over to a
+    /// worker and back).
+    pub fn steps(&mut self, n: u64) {
         let (world, schedule) = (&mut self.world, &mut self.schedule);
-        self.pool.install(|| schedule.run(world));
+        self.pool.install(|| {
+            for _ in 0..n {
+                schedule.run(world);
+            }
+        });
     }
 
     /// Run `f` on this simulation inside its thread pool, so that the parallel loops of `f` use

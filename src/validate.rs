@@ -95,6 +95,15 @@ impl SamplingPlan {
     pub fn samples_at(&self, step: u64) -> bool {
         step >= self.first_step && (step - self.first_step).is_multiple_of(self.every)
     }
+
+    /// The first step after `step` that is sampled.
+    pub fn next_sample_after(&self, step: u64) -> u64 {
+        if step < self.first_step {
+            self.first_step
+        } else {
+            self.first_step + ((step - self.first_step) / self.every + 1) * self.every
+        }
+    }
 }
 
 /// The resolved gas of a scenario.

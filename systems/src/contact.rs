@@ -10,9 +10,10 @@
 
 use crate::contact_law::{ContactHistory, ContactLaw, PairLaw};
 use crate::domain::{Domain, Wall};
-use crate::neighbours::{NeighbourList, WallHistory};
-use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays, ParticleGeometry, ParticleMotion, UniformParticles};
-use crate::segment::closest_points;
+use crate::lanes::{Lanes, Real, V3};
+use crate::neighbours::{NeighbourList, ParticlePair, WallHistory};
+use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays, ParticleGeometry, ParticleLoad, ParticleMotion, UniformParticles};
+use crate::segment::closest_points_of;
 use crate::time::TimeStep;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
@@ -28,7 +29,8 @@ pub struct ContactLaws {
     pub wall: ContactLaw,
 }
 
-/// What a touching particle pair leaves for its second particle, and its overlap.
+/// What a particle pair leaves for its second particle, and its overlap: zero for a pair that
+/// does not touch.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct SecondShare {
     /// Force on the first particle; the second feels `−force`.
@@ -54,7 +56,7 @@ pub struct WallContact {
 pub struct ContactResults {
     /// Whether each listed particle pair touches.
     pub touching: Vec<bool>,
-    /// The second particle's share of each listed pair; only entries that touch are written.
+    /// The second particle's share of each listed pair (zero for pairs that do not touch).
     pub pairs: Vec<SecondShare>,
     /// One entry per listed particle–wall pair.
     pub walls: Vec<WallContact>,
@@ -72,7 +74,7 @@ impl ContactResults {
     /// Overlap of listed pair `k`: zero when it does not touch.
     #[inline]
     pub fn pair_overlap(&self, k: usize) -> f64 {
-        if self.touching[k] { self.pairs[k].overlap } else { 0.0 }
+        self.pairs[k].overlap
     }
 
     /// Largest overlap over all contacts (m).
@@ -177,14 +179,6 @@ impl BedLaws {
     }
 
     #[inline]
-    fn particle(&self, a: &ParticleGeometry, b: &ParticleGeometry, ma: f64, mb: f64) -> PairLaw {
-        match self {
-            Self::Uniform { particle, .. } => *particle,
-            Self::PerPair { particle, .. } => particle_law(particle, a, b, ma, mb),
-        }
-    }
-
-    #[inline]
     fn wall(&self, a: &ParticleGeometry, ma: f64) -> PairLaw {
         match self {
             Self::Uniform { wall, .. } => *wall,
@@ -193,58 +187,256 @@ impl BedLaws {
     }
 }
 
-/// One touching particle pair: the force on the first particle and the torques on both.
-struct PairResponse {
-    force: DVec3,
-    torque_first: DVec3,
-    torque_second: DVec3,
-    overlap: f64,
+/// One side of a particle pair, per lane.
+#[derive(Clone, Copy)]
+struct PairSide<R> {
+    position: V3<R>,
+    axis: V3<R>,
+    radius: R,
+    half_shaft: R,
+    velocity: V3<R>,
+    angular_velocity: V3<R>,
 }
 
-/// Contact between particles `a` and `b` (closest points of their axes); `None`, with the
-/// history cleared, when they do not touch. The motion arrays are only read for touching pairs.
-#[inline]
-fn particle_pair(
-    laws: &BedLaws,
-    a: &ParticleGeometry,
-    b: &ParticleGeometry,
-    (ma, mb): (&ParticleMotion, &ParticleMotion),
-    history: &mut ContactHistory,
-    dt: f64,
-) -> Option<PairResponse> {
-    let cp = closest_points(a.position, a.axis, a.half_shaft, b.position, b.axis, b.half_shaft);
-    let reach = a.radius + b.radius;
-    let d2 = cp.separation.length_squared();
-    if d2 >= reach * reach || d2 == 0.0 {
-        if *history != ContactHistory::default() {
-            *history = ContactHistory::default();
+impl<const N: usize> PairSide<Lanes<N>> {
+    /// The particles `index[0..N]` as lanes.
+    #[inline(always)]
+    fn gather(geometry: &[ParticleGeometry], motion: &[ParticleMotion], index: [usize; N]) -> Self {
+        let g = index.map(|k| &geometry[k]);
+        let m = index.map(|k| &motion[k]);
+        Self {
+            position: V3::gather(g.map(|g| g.position)),
+            axis: V3::gather(g.map(|g| g.axis)),
+            radius: Lanes(g.map(|g| g.radius)),
+            half_shaft: Lanes(g.map(|g| g.half_shaft)),
+            velocity: V3::gather(m.map(|m| m.velocity)),
+            angular_velocity: V3::gather(m.map(|m| m.angular_velocity)),
         }
-        return None;
     }
-    let d = d2.sqrt();
-    let n = cp.separation / d;
-    let s_a = a.position + cp.lambda * a.axis;
+}
+
+/// The contact of one touching particle pair per lane: the force on the first particle, the
+/// torques on both, the overlap and the new history.
+struct PairLanes<R> {
+    force: V3<R>,
+    torque_first: V3<R>,
+    torque_second: V3<R>,
+    overlap: R,
+    tangential: V3<R>,
+    rolling: V3<R>,
+}
+
+/// Whether particles `a` and `b` touch in every lane (the closest points of their axes closer
+/// than `R_a + R_b`), with `λ` on `a`'s axis and the separation `s_b − s_a` of the closest points.
+#[inline(always)]
+fn closest_contact<R: Real>(a: &PairSide<R>, b: &PairSide<R>) -> (R::Mask, R, V3<R>) {
+    let (lambda, _, separation) = closest_points_of(a.position, a.axis, a.half_shaft, b.position, b.axis, b.half_shaft);
+    let reach = a.radius + b.radius;
+    let d2 = separation.length_squared();
+    let touching = R::not(R::or(R::ge(d2, reach * reach), R::eq(d2, R::splat(0.0))));
+    (touching, lambda, separation)
+}
+
+/// Contact between touching particles `a` and `b` in every lane, their closest points `λ` and
+/// `separation` apart, with the law `law` and the history `(δ_t, M_r)` the pair carries.
+#[inline(always)]
+fn touching_pair<R: Real>(
+    law: &PairLaw<R>,
+    a: &PairSide<R>,
+    b: &PairSide<R>,
+    (lambda, separation): (R, V3<R>),
+    history: (V3<R>, V3<R>),
+    dt: f64,
+) -> PairLanes<R> {
+    let reach = a.radius + b.radius;
+    let d = separation.length_squared().sqrt();
+    let n = separation.divided_by(d);
+    let s_a = a.position + a.axis.scale(lambda);
     // Midway between the surface points s_a + R_a n and s_b − R_b n, with s_b = s_a + d n.
-    let contact = s_a + (0.5 * (d + a.radius - b.radius)) * n;
+    let contact = s_a + n.scale(R::splat(0.5) * (d + a.radius - b.radius));
     let arm_a = contact - a.position;
     let arm_b = contact - b.position;
-    let overlap = reach - d;
-    let relative_velocity = (ma.velocity + ma.angular_velocity.cross(arm_a)) - (mb.velocity + mb.angular_velocity.cross(arm_b));
-    let law = laws.particle(a, b, ma.mass, mb.mass);
-    let r = law.respond(
+    let relative_velocity = (a.velocity + a.angular_velocity.cross(arm_a)) - (b.velocity + b.angular_velocity.cross(arm_b));
+    let r = law.respond_of(
         n,
-        overlap,
+        reach - d,
         relative_velocity,
-        ma.angular_velocity - mb.angular_velocity,
+        a.angular_velocity - b.angular_velocity,
         history,
         dt,
     );
-    Some(PairResponse {
+    PairLanes {
         force: r.force,
         torque_first: arm_a.cross(r.force) + r.rolling_torque,
         torque_second: arm_b.cross(-r.force) - r.rolling_torque,
-        overlap,
-    })
+        overlap: reach - d,
+        tangential: r.tangential,
+        rolling: r.rolling,
+    }
+}
+
+/// A touching pair found by the first stage of [`first_pass_chunk`]: its place in the chunk, its
+/// closest points and the history it carried.
+#[derive(Clone, Copy)]
+struct Touching {
+    local: usize,
+    lambda: f64,
+    separation: DVec3,
+    history: ContactHistory,
+}
+
+/// `N` block indices from `start` in a list of `count`: a last block with fewer entries repeats
+/// its last one in the empty lanes (their results are dropped).
+#[inline(always)]
+fn block<const N: usize>(start: usize, count: usize) -> (usize, [usize; N]) {
+    let filled = (count - start).min(N);
+    (filled, std::array::from_fn(|l| start + l.min(filled - 1)))
+}
+
+/// What the first pass of [`compute_contacts`] reads for one chunk of particles from `p0` (whose
+/// pairs start at pair `base`).
+struct FirstPassChunk<'a> {
+    laws: &'a BedLaws,
+    geometry: &'a [ParticleGeometry],
+    motion: &'a [ParticleMotion],
+    pairs: &'a [ParticlePair],
+    p0: usize,
+    base: usize,
+    dt: f64,
+}
+
+impl FirstPassChunk<'_> {
+    /// Run [`first_pass_chunk`] four pairs at a time in AVX registers where the processor has
+    /// them, else two at a time in SSE2 registers (which every x86-64 has), else one: the lanes
+    /// compute what a single pair does, so every path gives the same bits.
+    fn run(&self, loads: &mut [ParticleLoad], histories: &mut [ContactHistory], touching: &mut [bool], shares: &mut [SecondShare]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the processor has AVX2, checked just above.
+                unsafe { self.run_avx2(loads, histories, touching, shares) };
+            } else {
+                first_pass_chunk::<2>(self, loads, histories, touching, shares);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        first_pass_chunk::<2>(self, loads, histories, touching, shares);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn run_avx2(&self, loads: &mut [ParticleLoad], histories: &mut [ContactHistory], touching: &mut [bool], shares: &mut [SecondShare]) {
+        first_pass_chunk::<4>(self, loads, histories, touching, shares);
+    }
+}
+
+/// The first pass of [`compute_contacts`] over a chunk of particles and their pairs, `N` pairs at
+/// a time: each particle's sum over the pairs it is first in,
+/// into `loads`, and each pair's share for its second particle, touching flag and new history.
+///
+/// Two stages: the closest points of every pair, which sort out the pairs that touch (the others
+/// get a zero share and a cleared history); then the contact law on those alone, so that no lane
+/// works for a pair that does not touch.
+#[inline(always)]
+fn first_pass_chunk<const N: usize>(
+    chunk: &FirstPassChunk,
+    loads: &mut [ParticleLoad],
+    histories: &mut [ContactHistory],
+    touching: &mut [bool],
+    shares: &mut [SecondShare],
+) {
+    let FirstPassChunk {
+        laws,
+        geometry,
+        motion,
+        pairs,
+        p0,
+        base,
+        dt,
+    } = *chunk;
+    let count = histories.len();
+    let mut found = vec![
+        Touching {
+            local: 0,
+            lambda: 0.0,
+            separation: DVec3::ZERO,
+            history: ContactHistory::default(),
+        };
+        count + N
+    ];
+    let mut touching_count = 0;
+    let mut start = 0;
+    while start < count {
+        let (filled, local) = block::<N>(start, count);
+        let pair = local.map(|k| pairs[base + k]);
+        let a = PairSide::gather(geometry, motion, pair.map(|p| p.first as usize));
+        let b = PairSide::gather(geometry, motion, pair.map(|p| p.second as usize));
+        let (touch, lambda, separation) = closest_contact(&a, &b);
+        for (l, &k) in local.iter().enumerate().take(filled) {
+            let t = touch.lane(l);
+            // Written in place and counted only when it touches: no branch to foresee. The
+            // history goes with it; every pair's is cleared, and the touching ones get theirs
+            // back from the second stage.
+            found[touching_count] = Touching {
+                local: k,
+                lambda: lambda.0[l],
+                separation: separation.lane(l),
+                history: histories[k],
+            };
+            touching_count += t as usize;
+            touching[k] = t;
+            shares[k] = SecondShare::default();
+            histories[k] = ContactHistory::default();
+        }
+        start += filled;
+    }
+
+    for out in loads.iter_mut() {
+        out.contact_force = DVec3::ZERO;
+        out.contact_torque = DVec3::ZERO;
+    }
+    let uniform = match laws {
+        BedLaws::Uniform { particle, .. } => Some(particle.splat::<Lanes<N>>()),
+        BedLaws::PerPair { .. } => None,
+    };
+    let mut start = 0;
+    while start < touching_count {
+        let (filled, entry) = block::<N>(start, touching_count);
+        let entry = entry.map(|e| found[e]);
+        let pair = entry.map(|e| pairs[base + e.local]);
+        let a = PairSide::gather(geometry, motion, pair.map(|p| p.first as usize));
+        let b = PairSide::gather(geometry, motion, pair.map(|p| p.second as usize));
+        let history = (
+            V3::gather(entry.map(|e| e.history.tangential)),
+            V3::gather(entry.map(|e| e.history.rolling)),
+        );
+        let law = match (uniform, laws) {
+            (Some(law), _) => law,
+            (None, BedLaws::Uniform { particle, .. }) => particle.splat(),
+            (None, BedLaws::PerPair { particle, .. }) => PairLaw::lanes(pair.map(|p| {
+                let (i, j) = (p.first as usize, p.second as usize);
+                particle_law(particle, &geometry[i], &geometry[j], motion[i].mass, motion[j].mass)
+            })),
+        };
+        let closest = (Lanes(entry.map(|e| e.lambda)), V3::gather(entry.map(|e| e.separation)));
+        let r = touching_pair(&law, &a, &b, closest, history, dt);
+        for l in 0..filled {
+            let k = entry[l].local;
+            let out = &mut loads[pair[l].first as usize - p0];
+            out.contact_force += r.force.lane(l);
+            out.contact_torque += r.torque_first.lane(l);
+            shares[k] = SecondShare {
+                force: r.force.lane(l),
+                torque: r.torque_second.lane(l),
+                overlap: r.overlap.0[l],
+            };
+            histories[k] = ContactHistory {
+                tangential: r.tangential.lane(l),
+                rolling: r.rolling.lane(l),
+            };
+        }
+        start += filled;
+    }
 }
 
 /// Contacts of particle `a`'s end spheres with one wall: the force, the torque about the
@@ -343,38 +535,25 @@ pub fn compute_contacts(
         let shares = split_by(&mut results.pairs, lengths());
         (chunk_bounds.par_iter(), loads, histories, touching, shares)
             .into_par_iter()
-            .for_each(|(&(p0, p1), loads, histories, touching, shares)| {
+            .for_each(|(&(p0, _), loads, histories, touching, shares)| {
                 let base = first_offsets[p0] as usize;
-                for (i, out) in (p0..p1).zip(loads.iter_mut()) {
-                    let (a, ma) = (&geometry[i], &motion[i]);
-                    let (mut force, mut torque) = (DVec3::ZERO, DVec3::ZERO);
-                    let range = first_offsets[i] as usize..first_offsets[i + 1] as usize;
-                    for (local, pair) in (range.start - base..).zip(&pairs[range]) {
-                        let j = pair.second as usize;
-                        match particle_pair(&bed_laws, a, &geometry[j], (ma, &motion[j]), &mut histories[local], dt) {
-                            Some(r) => {
-                                force += r.force;
-                                torque += r.torque_first;
-                                touching[local] = true;
-                                shares[local] = SecondShare {
-                                    force: r.force,
-                                    torque: r.torque_second,
-                                    overlap: r.overlap,
-                                };
-                            }
-                            None => touching[local] = false,
-                        }
-                    }
-                    out.contact_force = force;
-                    out.contact_torque = torque;
-                }
+                let chunk = FirstPassChunk {
+                    laws: &bed_laws,
+                    geometry,
+                    motion,
+                    pairs,
+                    p0,
+                    base,
+                    dt,
+                };
+                chunk.run(loads, histories, touching, shares);
             });
     }
 
     let walls = domain.walls();
     let wall_offsets = &list.wall_offsets;
     let (second_offsets, second_pairs) = (&list.second_offsets, &list.second_pairs);
-    let (touching, shares) = (&results.touching, &results.pairs);
+    let shares = &results.pairs;
     let wall_pairs = &list.wall_pairs;
     let lengths = || chunk_bounds.iter().map(|&b| span(wall_offsets, b));
     let loads = split_by(load, chunk_bounds.iter().map(|(p0, p1)| p1 - p0));
@@ -386,12 +565,12 @@ pub fn compute_contacts(
             let base = wall_offsets[p0] as usize;
             for (i, out) in (p0..p1).zip(loads.iter_mut()) {
                 let (mut force, mut torque) = (out.contact_force, out.contact_torque);
+                // Pairs that do not touch left a zero share: adding it is what skipping it would
+                // give, without a branch the predictor cannot foresee.
                 for &k in &second_pairs[second_offsets[i] as usize..second_offsets[i + 1] as usize] {
-                    let k = k as usize;
-                    if touching[k] {
-                        force -= shares[k].force;
-                        torque += shares[k].torque;
-                    }
+                    let share = &shares[k as usize];
+                    force -= share.force;
+                    torque += share.torque;
                 }
                 for w in wall_offsets[i] as usize..wall_offsets[i + 1] as usize {
                     let local = w - base;
@@ -412,8 +591,7 @@ mod tests {
     use super::*;
 
     /// The deepest overlap is found over pairs and walls; equal overlaps go to the lower entry and
-    /// to a pair before a wall, on 5 000 entries (enough to split over threads) as on a few; pairs
-    /// that do not touch count for nothing whatever their stale share holds.
+    /// to a pair before a wall, on 5 000 entries (enough to split over threads) as on a few.
     #[test]
     fn deepest_overlap_breaks_ties_to_the_lowest_entry() {
         assert_eq!(ContactResults::default().deepest_overlap(), None);
@@ -435,7 +613,6 @@ mod tests {
             results.touching[k] = true;
             results.pairs[k].overlap = overlap;
         }
-        results.pairs[100].overlap = 9e-4;
         let deepest = results.deepest_overlap();
         assert_eq!(
             deepest,
@@ -448,5 +625,108 @@ mod tests {
         results.walls[0].overlap = 3e-4;
         assert_eq!(results.deepest_overlap().map(|d| d.contact), Some(OverlapContact::Wall(0)));
         assert_eq!(results.max_overlap(), 3e-4);
+    }
+
+    /// The first pass gives the same bits one, two and four pairs at a time, and through the
+    /// dispatch (AVX2 where the processor has it), on 200 rods placed at random near each other,
+    /// moving and spinning, whose 1 000 listed pairs touch and miss in every way (end to end,
+    /// side to side, parallel, apart), with histories from earlier steps, so sliding and rolling
+    /// caps apply in some lanes and not in others.
+    #[test]
+    fn lanes_give_the_bits_of_one_pair_at_a_time() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let n = 200;
+        let geometry: Vec<ParticleGeometry> = (0..n)
+            .map(|k| ParticleGeometry {
+                position: DVec3::new(0.004 * (k % 10) as f64, 0.004 * ((k / 10) % 5) as f64, 0.004 * (k / 50) as f64),
+                axis: if k % 7 == 0 {
+                    DVec3::X
+                } else {
+                    DVec3::new(next(), next(), next()).normalize()
+                },
+                radius: 0.0015,
+                half_shaft: 0.0045,
+            })
+            .collect();
+        let motion: Vec<ParticleMotion> = (0..n)
+            .map(|_| ParticleMotion {
+                velocity: DVec3::new(next(), next(), next()) * 0.3,
+                angular_velocity: DVec3::new(next(), next(), next()) * 40.0,
+                mass: 1.0847e-4,
+            })
+            .collect();
+        let mut pairs = Vec::new();
+        for i in 0..n as u32 {
+            for d in [1, 2, 3, 9, 10, 11, 49, 50] {
+                if i + d < n as u32 && pairs.len() < 1000 {
+                    pairs.push(ParticlePair { first: i, second: i + d });
+                }
+            }
+        }
+        let history: Vec<ContactHistory> = (0..pairs.len())
+            .map(|k| match k % 3 {
+                0 => ContactHistory::default(),
+                _ => ContactHistory {
+                    tangential: DVec3::new(next(), next(), next()) * 2e-4,
+                    rolling: DVec3::new(next(), next(), next()) * 1e-5,
+                },
+            })
+            .collect();
+        let law = ContactLaw {
+            normal_stiffness: 1e4,
+            tangential_stiffness: 2.0 / 7.0 * 1e4,
+            damping_ratio: 0.32,
+            tangential_damping_ratio: 1.0,
+            friction: 0.46,
+            rolling_friction: 0.46,
+            rolling: crate::contact_law::RollingModel::Epsd2,
+        };
+        let g0 = ParticleGeometry {
+            radius: 0.0015,
+            ..ParticleGeometry::default()
+        };
+        let laws = BedLaws::Uniform {
+            particle: particle_law(&law, &g0, &g0, 1.0847e-4, 1.0847e-4),
+            wall: wall_law(&law, &g0, 1.0847e-4),
+        };
+        let chunk = FirstPassChunk {
+            laws: &laws,
+            geometry: &geometry,
+            motion: &motion,
+            pairs: &pairs,
+            p0: 0,
+            base: 0,
+            dt: 1e-5,
+        };
+        type Outcome = (Vec<[u64; 6]>, Vec<[u64; 6]>, Vec<bool>, Vec<[u64; 7]>);
+        type Pass<'a> = &'a dyn Fn(&mut [ParticleLoad], &mut [ContactHistory], &mut [bool], &mut [SecondShare]);
+        let run = |f: Pass| -> Outcome {
+            let (mut loads, mut h) = (vec![ParticleLoad::default(); n], history.clone());
+            let (mut touching, mut shares) = (vec![false; pairs.len()], vec![SecondShare::default(); pairs.len()]);
+            f(&mut loads, &mut h, &mut touching, &mut shares);
+            let bits = |a: DVec3, b: DVec3| [a.x, a.y, a.z, b.x, b.y, b.z].map(f64::to_bits);
+            (
+                loads.iter().map(|l| bits(l.contact_force, l.contact_torque)).collect(),
+                h.iter().map(|h| bits(h.tangential, h.rolling)).collect(),
+                touching,
+                shares
+                    .iter()
+                    .map(|s| {
+                        let b = bits(s.force, s.torque);
+                        [b[0], b[1], b[2], b[3], b[4], b[5], s.overlap.to_bits()]
+                    })
+                    .collect(),
+            )
+        };
+        let one = run(&|l, h, t, s| first_pass_chunk::<1>(&chunk, l, h, t, s));
+        let touching = one.2.iter().filter(|&&t| t).count();
+        assert!(touching > 100 && touching < 900, "{touching} of {} pairs touch", pairs.len());
+        assert_eq!(one, run(&|l, h, t, s| first_pass_chunk::<2>(&chunk, l, h, t, s)), "two lanes");
+        assert_eq!(one, run(&|l, h, t, s| first_pass_chunk::<4>(&chunk, l, h, t, s)), "four lanes");
+        assert_eq!(one, run(&|l, h, t, s| chunk.run(l, h, t, s)), "dispatched");
     }
 }

@@ -1,6 +1,7 @@
 //! Linear spring–dashpot contact law with tangential history, Coulomb cap and rolling friction
 //! (SPEC §2; Mema 2019, Eqs. 3–5).
 
+use crate::lanes::{Lanes, Real, V3};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -136,19 +137,6 @@ pub struct ContactResponse {
     pub rolling_torque: DVec3,
 }
 
-/// Turn a history vector into the plane normal to `n`, keeping its length (the contact plane
-/// rotates with the particles between steps).
-#[inline]
-fn into_plane(v: DVec3, n: DVec3) -> DVec3 {
-    let len2 = v.length_squared();
-    if len2 == 0.0 {
-        return v;
-    }
-    let p = v - v.dot(n) * n;
-    let p2 = p.length_squared();
-    if p2 == 0.0 { DVec3::ZERO } else { p * (len2 / p2).sqrt() }
-}
-
 impl ContactLaw {
     /// Collision time of the undamped linear spring, `t_c = π √(m* / k_n)` (s).
     pub fn collision_time(&self, reduced_mass: f64) -> f64 {
@@ -181,36 +169,46 @@ impl ContactLaw {
     }
 }
 
-/// A [`ContactLaw`] resolved for one kind of pair (its reduced mass and rolling radius).
+/// A [`ContactLaw`] resolved for one kind of pair (its reduced mass and rolling radius), on any
+/// [`Real`]: one pair, or one pair per lane.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PairLaw {
+pub struct PairLaw<R = f64> {
     /// `k_n` (N/m).
-    pub normal_stiffness: f64,
+    pub normal_stiffness: R,
     /// `k_t` (N/m).
-    pub tangential_stiffness: f64,
+    pub tangential_stiffness: R,
     /// `η_n = 2 ζ √(m* k_n)` (kg/s).
-    pub normal_damping: f64,
+    pub normal_damping: R,
     /// `η_t` (kg/s).
-    pub tangential_damping: f64,
+    pub tangential_damping: R,
     /// `μ`.
-    pub friction: f64,
+    pub friction: R,
     /// `μ_r R_r` (m): the rolling cap per unit normal force.
-    pub rolling_cap_per_force: f64,
+    pub rolling_cap_per_force: R,
     /// `k_r = k_t R_r²` (N m).
-    pub rolling_stiffness: f64,
+    pub rolling_stiffness: R,
     /// Rolling-friction model.
     pub rolling: RollingModel,
 }
 
-impl PairLaw {
-    /// Evaluate the law for one contact over a step `dt`, updating its history; `normal` is the
-    /// unit normal from i towards j, `overlap` `δ_n > 0`, `relative_velocity` that of i's
-    /// material point at the contact minus j's, `relative_spin` `ω_i − ω_j`.
-    ///
-    /// Normal: `F_n = −(k_n δ_n + η_n v_n) n`, magnitude clamped at zero (never attractive).
-    /// Tangential: `δ_t ← δ_t + v_t dt`, trial `F_t = −k_t δ_t − η_t v_t`, capped at `μ |F_n|`
-    /// keeping its direction, with `δ_t` shrunk so that `−k_t δ_t − η_t v_t` equals the capped
-    /// force. Rolling per [`RollingModel`].
+/// What one evaluation of [`PairLaw::respond_of`] gives: the force on i, the rolling torque on i,
+/// and the contact's new history.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneResponse<R> {
+    /// Force on i (N).
+    pub force: V3<R>,
+    /// Rolling-friction torque on i (N m).
+    pub rolling_torque: V3<R>,
+    /// New elastic tangential displacement (m).
+    pub tangential: V3<R>,
+    /// New rolling spring torque (N m), EPSD2 only (else the old one).
+    pub rolling: V3<R>,
+}
+
+impl PairLaw<f64> {
+    /// Evaluate the law for one contact over a step `dt`, updating its history; `n` is the unit
+    /// normal from i towards j, `overlap` `δ_n > 0`, `relative_velocity` that of i's material
+    /// point at the contact minus j's, `relative_spin` `ω_i − ω_j` (see [`Self::respond_of`]).
     #[inline(always)]
     pub fn respond(
         &self,
@@ -221,43 +219,122 @@ impl PairLaw {
         history: &mut ContactHistory,
         dt: f64,
     ) -> ContactResponse {
+        let r = self.respond_of(
+            n.into(),
+            overlap,
+            relative_velocity.into(),
+            relative_spin.into(),
+            (history.tangential.into(), history.rolling.into()),
+            dt,
+        );
+        history.tangential = r.tangential.into();
+        history.rolling = r.rolling.into();
+        ContactResponse {
+            force: r.force.into(),
+            rolling_torque: r.rolling_torque.into(),
+        }
+    }
+
+    /// The same law in every lane.
+    pub fn splat<R: Real>(&self) -> PairLaw<R> {
+        PairLaw {
+            normal_stiffness: R::splat(self.normal_stiffness),
+            tangential_stiffness: R::splat(self.tangential_stiffness),
+            normal_damping: R::splat(self.normal_damping),
+            tangential_damping: R::splat(self.tangential_damping),
+            friction: R::splat(self.friction),
+            rolling_cap_per_force: R::splat(self.rolling_cap_per_force),
+            rolling_stiffness: R::splat(self.rolling_stiffness),
+            rolling: self.rolling,
+        }
+    }
+
+    /// Lane `k` holds law `laws[k]` (all of one rolling model).
+    pub fn lanes<const N: usize>(laws: [PairLaw; N]) -> PairLaw<Lanes<N>> {
+        let lane = |f: fn(&PairLaw) -> f64| Lanes(laws.map(|l| f(&l)));
+        PairLaw {
+            normal_stiffness: lane(|l| l.normal_stiffness),
+            tangential_stiffness: lane(|l| l.tangential_stiffness),
+            normal_damping: lane(|l| l.normal_damping),
+            tangential_damping: lane(|l| l.tangential_damping),
+            friction: lane(|l| l.friction),
+            rolling_cap_per_force: lane(|l| l.rolling_cap_per_force),
+            rolling_stiffness: lane(|l| l.rolling_stiffness),
+            rolling: laws[0].rolling,
+        }
+    }
+}
+
+/// Turn a history vector into the plane normal to `n`, keeping its length (the contact plane
+/// rotates with the particles between steps); on any [`Real`], its two tests as selects.
+#[inline(always)]
+fn into_plane_of<R: Real>(v: V3<R>, n: V3<R>) -> V3<R> {
+    let zero = R::splat(0.0);
+    let len2 = v.length_squared();
+    let p = v - n.scale(v.dot(n));
+    let p2 = p.length_squared();
+    let turned = V3::select(R::eq(p2, zero), V3::zero(), p.scale((len2 / p2).sqrt()));
+    V3::select(R::eq(len2, zero), v, turned)
+}
+
+impl<R: Real> PairLaw<R> {
+    /// Evaluate the law for one contact per lane over a step `dt`; `history` is the contact's
+    /// `(δ_t, M_r)` before the step.
+    ///
+    /// Normal: `F_n = −(k_n δ_n + η_n v_n) n`, magnitude clamped at zero (never attractive).
+    /// Tangential: `δ_t ← δ_t + v_t dt`, trial `F_t = −k_t δ_t − η_t v_t`, capped at `μ |F_n|`
+    /// keeping its direction, with `δ_t` shrunk so that `−k_t δ_t − η_t v_t` equals the capped
+    /// force. Rolling per [`RollingModel`]. The caps are selects: each lane computes the capped
+    /// and the uncapped value and keeps the one that applies.
+    #[inline(always)]
+    pub fn respond_of(
+        &self,
+        n: V3<R>,
+        overlap: R,
+        relative_velocity: V3<R>,
+        relative_spin: V3<R>,
+        (tangential, rolling): (V3<R>, V3<R>),
+        dt: f64,
+    ) -> LaneResponse<R> {
+        let dt = R::splat(dt);
+        let zero = R::splat(0.0);
         let eta_n = self.normal_damping;
         let v_n = relative_velocity.dot(n);
-        let f_n = (self.normal_stiffness * overlap + eta_n * v_n).max(0.0);
+        let f_n = (self.normal_stiffness * overlap + eta_n * v_n).max(zero);
 
         let eta_t = self.tangential_damping;
-        let v_t = relative_velocity - v_n * n;
-        let mut delta_t = into_plane(history.tangential, n) + v_t * dt;
-        let mut f_t = -self.tangential_stiffness * delta_t - eta_t * v_t;
+        let v_t = relative_velocity - n.scale(v_n);
+        let delta_t = into_plane_of(tangential, n) + v_t.scale(dt);
+        let f_t = delta_t.scale(-self.tangential_stiffness) - v_t.scale(eta_t);
         let cap = self.friction * f_n;
         let f_t_len2 = f_t.length_squared();
-        if f_t_len2 > cap * cap {
-            f_t *= cap / f_t_len2.sqrt();
-            delta_t = -(f_t + eta_t * v_t) / self.tangential_stiffness;
-        }
-        history.tangential = delta_t;
+        let sliding = R::gt(f_t_len2, cap * cap);
+        let f_t_capped = f_t.scale(cap / f_t_len2.sqrt());
+        let delta_t_capped = (-(f_t_capped + v_t.scale(eta_t))).divided_by(self.tangential_stiffness);
+        let f_t = V3::select(sliding, f_t_capped, f_t);
+        let delta_t = V3::select(sliding, delta_t_capped, delta_t);
 
         let rolling_cap = self.rolling_cap_per_force * f_n;
-        let spin = relative_spin - relative_spin.dot(n) * n;
-        let rolling_torque = match self.rolling {
-            RollingModel::None => DVec3::ZERO,
+        let spin = relative_spin - n.scale(relative_spin.dot(n));
+        let (rolling_torque, rolling) = match self.rolling {
+            RollingModel::None => (V3::zero(), rolling),
             RollingModel::Epsd2 => {
-                let mut m = into_plane(history.rolling, n) - self.rolling_stiffness * spin * dt;
+                let m = into_plane_of(rolling, n) - spin.scale(self.rolling_stiffness).scale(dt);
                 let m2 = m.length_squared();
-                if m2 > rolling_cap * rolling_cap {
-                    m *= rolling_cap / m2.sqrt();
-                }
-                history.rolling = m;
-                m
+                let over = R::gt(m2, rolling_cap * rolling_cap);
+                let m = V3::select(over, m.scale(rolling_cap / m2.sqrt()), m);
+                (m, m)
             }
             RollingModel::Cdt => {
-                let s = spin.length();
-                if s > 0.0 { -rolling_cap / s * spin } else { DVec3::ZERO }
+                let s = spin.length_squared().sqrt();
+                (V3::select(R::gt(s, zero), spin.scale(-rolling_cap / s), V3::zero()), rolling)
             }
         };
-        ContactResponse {
-            force: -f_n * n + f_t,
+        LaneResponse {
+            force: n.scale(-f_n) + f_t,
             rolling_torque,
+            tangential: delta_t,
+            rolling,
         }
     }
 }

@@ -14,6 +14,7 @@ pub mod free_rotor;
 pub mod gas_fields;
 pub mod hydrodynamics;
 pub mod integrate;
+pub mod lanes;
 pub mod lift;
 pub mod lift_torque_closure;
 pub mod multigrid;

@@ -11,6 +11,7 @@
 //! is not unique and the middle of the overlapping stretch of the two projections is taken, so a rod
 //! lying on a rod feels no spurious torque.
 
+use crate::lanes::{Real, V3};
 use glam::DVec3;
 
 /// Below this value of `1 − (u_i·u_j)²` the axes are treated as parallel. At this threshold the
@@ -35,57 +36,62 @@ impl ClosestPoints {
     }
 }
 
-/// `a` where `c` holds, else `b`, written so that the compiler selects rather than branches.
-#[inline(always)]
-fn select(c: bool, a: f64, b: f64) -> f64 {
-    f64::from_bits((a.to_bits() & (c as u64).wrapping_neg()) | (b.to_bits() & (!c as u64).wrapping_neg()))
-}
-
 /// Closest points of segment `i` (centre `ri`, unit axis `ui`, half-length `hi`) and segment `j`.
 #[inline(always)]
 pub fn closest_points(ri: DVec3, ui: DVec3, hi: f64, rj: DVec3, uj: DVec3, hj: f64) -> ClosestPoints {
-    let rij = rj - ri;
-    if hi == 0.0 && hj == 0.0 {
-        // Two spheres: the segments are their centres.
-        return ClosestPoints {
-            lambda: 0.0,
-            mu: 0.0,
-            separation: rij,
-        };
-    }
-    let a = ui.dot(uj);
-    let bi = rij.dot(ui);
-    let bj = rij.dot(uj);
-    let det = 1.0 - a * a;
-    let (lambda, mu) = if det < PARALLEL_THRESHOLD {
-        // Parallel axes: segment j projects on axis i as [b_i − h_j, b_i + h_j]; take the middle
-        // of the overlap with [−h_i, h_i] (or the nearest end when they do not overlap).
-        let lo = (bi - hj).max(-hi);
-        let hi_end = (bi + hj).min(hi);
-        let lambda = (0.5 * (lo + hi_end)).clamp(-hi, hi);
-        (lambda, (lambda * a - bj).clamp(-hj, hj))
-    } else {
-        let l0 = (bi - a * bj) / det;
-        let m0 = (a * bi - bj) / det;
-        let out_i = l0.abs() - hi;
-        let out_j = m0.abs() - hj;
-        // Both clamped candidates are worked out and one is chosen by a select, not a branch: in
-        // a packed bed which case a pair falls in is a coin toss for the branch predictor.
-        // Clamp λ₀ first, then μ, then λ again:
-        let la = l0.clamp(-hi, hi);
-        let ma = (la * a - bj).clamp(-hj, hj);
-        let la = (bi + ma * a).clamp(-hi, hi);
-        // Clamp μ₀ first, then λ, then μ again:
-        let mb = m0.clamp(-hj, hj);
-        let lb = (bi + mb * a).clamp(-hi, hi);
-        let mb = (lb * a - bj).clamp(-hj, hj);
-        let inside = out_i <= 0.0 && out_j <= 0.0;
-        let first = out_i > out_j;
-        (select(inside, l0, select(first, la, lb)), select(inside, m0, select(first, ma, mb)))
-    };
+    let (lambda, mu, separation) = closest_points_of(ri.into(), ui.into(), hi, rj.into(), uj.into(), hj);
     ClosestPoints {
         lambda,
         mu,
-        separation: rij + mu * uj - lambda * ui,
+        separation: separation.into(),
     }
+}
+
+/// [`closest_points`] on any [`Real`] (one pair, or one pair per lane): `(λ, μ, s_j − s_i)`.
+///
+/// Every case (two spheres, parallel axes, the unconstrained minimum inside the rectangle, λ or μ
+/// clamped first) is worked out and the one that applies is selected, not branched to: in a
+/// packed bed which case a pair falls in is a coin toss for the branch predictor, and lanes need
+/// no branches.
+#[inline(always)]
+pub fn closest_points_of<R: Real>(ri: V3<R>, ui: V3<R>, hi: R, rj: V3<R>, uj: V3<R>, hj: R) -> (R, R, V3<R>) {
+    let rij = rj - ri;
+    let zero = R::splat(0.0);
+    // Two spheres: the segments are their centres.
+    let spheres = R::and(R::eq(hi, zero), R::eq(hj, zero));
+    let a = ui.dot(uj);
+    let bi = rij.dot(ui);
+    let bj = rij.dot(uj);
+    let det = R::splat(1.0) - a * a;
+    // Parallel axes: segment j projects on axis i as [b_i − h_j, b_i + h_j]; take the middle of
+    // the overlap with [−h_i, h_i] (or the nearest end when they do not overlap).
+    let lo = (bi - hj).max(-hi);
+    let hi_end = (bi + hj).min(hi);
+    let lambda_parallel = (R::splat(0.5) * (lo + hi_end)).clamp(-hi, hi);
+    let mu_parallel = (lambda_parallel * a - bj).clamp(-hj, hj);
+    // The unconstrained minimum, kept when it lies inside.
+    let l0 = (bi - a * bj) / det;
+    let m0 = (a * bi - bj) / det;
+    let out_i = l0.abs() - hi;
+    let out_j = m0.abs() - hj;
+    // Clamp λ₀ first, then μ, then λ again:
+    let la = l0.clamp(-hi, hi);
+    let ma = (la * a - bj).clamp(-hj, hj);
+    let la = (bi + ma * a).clamp(-hi, hi);
+    // Clamp μ₀ first, then λ, then μ again:
+    let mb = m0.clamp(-hj, hj);
+    let lb = (bi + mb * a).clamp(-hi, hi);
+    let mb = (lb * a - bj).clamp(-hj, hj);
+    // The coordinate further outside its range is clamped first.
+    let inside = R::and(R::le(out_i, zero), R::le(out_j, zero));
+    let first = R::gt(out_i, out_j);
+    let parallel = R::lt(det, R::splat(PARALLEL_THRESHOLD));
+    let lambda = R::select(parallel, lambda_parallel, R::select(inside, l0, R::select(first, la, lb)));
+    let mu = R::select(parallel, mu_parallel, R::select(inside, m0, R::select(first, ma, mb)));
+    let separation = rij + uj.scale(mu) - ui.scale(lambda);
+    (
+        R::select(spheres, zero, lambda),
+        R::select(spheres, zero, mu),
+        V3::select(spheres, rij, separation),
+    )
 }
