@@ -482,6 +482,21 @@ fn wall_pair(
     (force, torque, contact_out)
 }
 
+/// Particles ahead of the one being summed whose shares are asked for (see [`prefetch`]).
+const PREFETCH_AHEAD: usize = 6;
+
+/// Ask the processor to bring `value` into the cache; it goes on without waiting.
+#[inline(always)]
+fn prefetch<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch is a hint; it reads nothing and faults on no address.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>((value as *const T).cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
+}
+
 /// Split `items` into consecutive pieces of the given lengths.
 fn split_by<T>(mut items: &mut [T], lengths: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
     lengths
@@ -564,6 +579,12 @@ pub fn compute_contacts(
         .for_each(|(&(p0, p1), loads, histories, wall_out)| {
             let base = wall_offsets[p0] as usize;
             for (i, out) in (p0..p1).zip(loads.iter_mut()) {
+                // The shares sit where their first particles put them: ask for those of a
+                // particle a few places ahead, so that they have arrived when it comes.
+                let ahead = (i + PREFETCH_AHEAD).min(n - 1);
+                for &k in &second_pairs[second_offsets[ahead] as usize..second_offsets[ahead + 1] as usize] {
+                    prefetch(&shares[k as usize]);
+                }
                 let (mut force, mut torque) = (out.contact_force, out.contact_torque);
                 // Pairs that do not touch left a zero share: adding it is what skipping it would
                 // give, without a branch the predictor cannot foresee.
