@@ -368,6 +368,13 @@ fn first_pass_chunk<const N: usize>(
     let mut start = 0;
     while start < count {
         let (filled, local) = block::<N>(start, count);
+        // Ask for the second particles of the pairs a few blocks ahead (the first ones are near
+        // each other in memory anyway).
+        for ahead in pairs[(base + start + PREFETCH_PAIRS).min(base + count)..(base + start + PREFETCH_PAIRS + N).min(base + count)].iter()
+        {
+            prefetch(&geometry[ahead.second as usize]);
+            prefetch(&motion[ahead.second as usize]);
+        }
         let pair = local.map(|k| pairs[base + k]);
         let a = PairSide::gather(geometry, motion, pair.map(|p| p.first as usize));
         let b = PairSide::gather(geometry, motion, pair.map(|p| p.second as usize));
@@ -481,6 +488,10 @@ fn wall_pair(
     }
     (force, torque, contact_out)
 }
+
+/// Pairs ahead of the block being worked out whose second particles are asked for (see
+/// [`prefetch`]).
+const PREFETCH_PAIRS: usize = 16;
 
 /// Particles ahead of the one being summed whose shares are asked for (see [`prefetch`]).
 const PREFETCH_AHEAD: usize = 6;
