@@ -14,8 +14,9 @@
 
 use crate::contact_law::ContactHistory;
 use crate::domain::{Domain, Wall};
+use crate::lanes::{Lanes, Real, V3};
 use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays, ParticleGeometry};
-use crate::segment::closest_points;
+use crate::segment::closest_points_of;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -146,7 +147,12 @@ impl NeighbourList {
         let old_offsets = offsets(n, old_pairs.iter().map(|p| p.first));
         let states = &arrays.geometry[..];
 
-        let skin = self.skin;
+        let search = Search {
+            states,
+            grid: &grid,
+            cell_start: &cell_start,
+            skin: self.skin,
+        };
         let chunks: Vec<(Vec<ParticlePair>, Vec<ContactHistory>)> = (0..n.div_ceil(BUILD_CHUNK))
             .into_par_iter()
             .map(|c| {
@@ -155,7 +161,7 @@ impl NeighbourList {
                 let mut partners = Vec::new();
                 for i in c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n) {
                     partners.clear();
-                    partners_of(i, cell_of[i], states, &grid, &cell_start, skin, &mut partners);
+                    search.partners(i, cell_of[i], &mut partners);
                     // The old pairs of i and its partners are both sorted by the second particle:
                     // one merge carries the histories over.
                     let range = old_offsets[i] as usize..old_offsets[i + 1] as usize;
@@ -336,37 +342,80 @@ const FORWARD_CELLS: [[isize; 3]; 13] = [
     [1, 1, 1],
 ];
 
-/// Particles `j > i` whose axes come within `R_i + R_j + skin` of particle `i`'s axis, in
-/// increasing order, for particles numbered in cell order (`cell_start[c]..cell_start[c + 1]`
-/// are the members of cell `c`): the later members of `i`'s own cell, then the members of the
-/// cells after it in flat order (a half stencil: each pair is looked at once).
-fn partners_of(i: usize, cell: u32, states: &[ParticleGeometry], grid: &CellGrid, cell_start: &[u32], skin: f64, out: &mut Vec<u32>) {
-    let si = &states[i];
-    let mut consider = |j: usize| {
-        let sj = &states[j];
-        let contact_range = si.radius + sj.radius + skin;
-        let centre_range = contact_range + si.half_shaft + sj.half_shaft;
-        if si.position.distance_squared(sj.position) >= centre_range * centre_range {
-            return;
+/// What the search for a particle's partners reads: the geometry in cell order and the cells.
+struct Search<'a> {
+    states: &'a [ParticleGeometry],
+    grid: &'a CellGrid,
+    /// `cell_start[c]..cell_start[c + 1]` are the members of cell `c`.
+    cell_start: &'a [u32],
+    skin: f64,
+}
+
+impl Search<'_> {
+    /// Particles `j > i` whose axes come within `R_i + R_j + skin` of particle `i`'s axis (in
+    /// cell `cell`), in increasing order: the later members of `i`'s own cell, then the members
+    /// of the cells after it in flat order (a half stencil: each pair is looked at once). Four
+    /// candidates at a time in AVX registers where the processor has them, else two; either way
+    /// the same list.
+    fn partners(&self, i: usize, cell: u32, out: &mut Vec<u32>) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the processor has AVX2, checked just above.
+                unsafe { self.partners_avx2(i, cell, out) };
+            } else {
+                self.partners_in_lanes::<2>(i, cell, out);
+            }
         }
-        let cp = closest_points(si.position, si.axis, si.half_shaft, sj.position, sj.axis, sj.half_shaft);
-        if cp.separation.length_squared() < contact_range * contact_range {
-            out.push(j as u32);
-        }
-    };
-    let c = cell as usize;
-    for j in i + 1..cell_start[c + 1] as usize {
-        consider(j);
+        #[cfg(not(target_arch = "x86_64"))]
+        self.partners_in_lanes::<2>(i, cell, out);
     }
-    let [cx, cy, cz] = grid.cell_coords(cell);
-    for [dx, dy, dz] in FORWARD_CELLS {
-        let (x, y, z) = (cx as isize + dx, cy as isize + dy, cz as isize + dz);
-        if x < 0 || y < 0 || x >= grid.dims[0] as isize || y >= grid.dims[1] as isize || z >= grid.dims[2] as isize {
-            continue;
-        }
-        let neighbour = grid.flat(x as usize, y as usize, z as usize);
-        for j in cell_start[neighbour] as usize..cell_start[neighbour + 1] as usize {
-            consider(j);
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn partners_avx2(&self, i: usize, cell: u32, out: &mut Vec<u32>) {
+        self.partners_in_lanes::<4>(i, cell, out);
+    }
+
+    /// [`Self::partners`], `N` candidates at a time.
+    #[inline(always)]
+    fn partners_in_lanes<const N: usize>(&self, i: usize, cell: u32, out: &mut Vec<u32>) {
+        let (states, grid, cell_start) = (self.states, self.grid, self.cell_start);
+        let si = &states[i];
+        let (ri, ui) = (V3::<Lanes<N>>::splat(si.position), V3::<Lanes<N>>::splat(si.axis));
+        let (radius_i, half_i) = (Lanes::<N>::splat(si.radius), Lanes::<N>::splat(si.half_shaft));
+        let skin = Lanes::<N>::splat(self.skin);
+        let mut consider = |members: std::ops::Range<usize>| {
+            let mut start = members.start;
+            while start < members.end {
+                let filled = (members.end - start).min(N);
+                // A last block with fewer candidates repeats its last one in the empty lanes.
+                let j: [usize; N] = std::array::from_fn(|l| start + l.min(filled - 1));
+                let g = j.map(|j| &states[j]);
+                let rj = V3::gather(g.map(|g| g.position));
+                let (radius_j, half_j) = (Lanes(g.map(|g| g.radius)), Lanes(g.map(|g| g.half_shaft)));
+                let contact_range = radius_i + radius_j + skin;
+                let centre_range = contact_range + half_i + half_j;
+                let near = Lanes::lt((ri - rj).length_squared(), centre_range * centre_range);
+                if (0..filled).any(|l| near.lane(l)) {
+                    let uj = V3::gather(g.map(|g| g.axis));
+                    let (_, _, separation) = closest_points_of(ri, ui, half_i, rj, uj, half_j);
+                    let within = Lanes::and(near, Lanes::lt(separation.length_squared(), contact_range * contact_range));
+                    out.extend((0..filled).filter(|&l| within.lane(l)).map(|l| j[l] as u32));
+                }
+                start += filled;
+            }
+        };
+        let c = cell as usize;
+        consider(i + 1..cell_start[c + 1] as usize);
+        let [cx, cy, cz] = grid.cell_coords(cell);
+        for [dx, dy, dz] in FORWARD_CELLS {
+            let (x, y, z) = (cx as isize + dx, cy as isize + dy, cz as isize + dz);
+            if x < 0 || y < 0 || x >= grid.dims[0] as isize || y >= grid.dims[1] as isize || z >= grid.dims[2] as isize {
+                continue;
+            }
+            let neighbour = grid.flat(x as usize, y as usize, z as usize);
+            consider(cell_start[neighbour] as usize..cell_start[neighbour + 1] as usize);
         }
     }
 }
@@ -661,7 +710,8 @@ mod tests {
         let mut expected = Vec::new();
         for i in 0..g.len() {
             for j in i + 1..g.len() {
-                let cp = closest_points(g[i].position, g[i].axis, g[i].half_shaft, g[j].position, g[j].axis, g[j].half_shaft);
+                let cp =
+                    crate::segment::closest_points(g[i].position, g[i].axis, g[i].half_shaft, g[j].position, g[j].axis, g[j].half_shaft);
                 if cp.distance() < g[i].radius + g[j].radius + 5e-4 {
                     expected.push(ParticlePair {
                         first: i as u32,
