@@ -121,6 +121,9 @@ pub struct SatellitePoints {
     volume: f64,
     weight: f64,
     points: Vec<DVec3>,
+    /// The x, y and z coordinates of the points, each in one array (what the counting loop
+    /// reads, several points at a time).
+    columns: [Vec<f64>; 3],
 }
 
 impl SatellitePoints {
@@ -182,6 +185,7 @@ impl SatellitePoints {
             shape,
             volume,
             weight: volume / n as f64,
+            columns: [0, 1, 2].map(|a| points.iter().map(|p| p[a]).collect()),
             points,
         }
     }
@@ -213,6 +217,7 @@ impl SatellitePoints {
     /// face `n` rotations and cell look-ups (about 15 flops each; measured about 1 µs per crossing
     /// particle at `n = 100` on a loaded 2-core machine, where 83 % of randomly placed paper rods
     /// cross a face of the paper's 15 mm cells).
+    #[inline(always)]
     pub fn map_particle(&self, grid: &FluidGrid, position: DVec3, orientation: DQuat, out: &mut Vec<CellShare>) {
         let rel = relative(grid, position);
         let half_extent = (self.shape.half_shaft() * axis_of(orientation).abs() + self.shape.radius) / grid.spacing;
@@ -256,6 +261,7 @@ impl SatellitePoints {
     /// coordinates are computed as [`Self::count_by_lookup`] computes them and `x ≥ first + 1` is
     /// exactly `floor(x) ≥ first + 1`, so both give the same counts, listed in the same order
     /// (that of each cell's first point).
+    #[inline(always)]
     fn count_by_planes(&self, grid: &FluidGrid, rel: DVec3, m: &DMat3, first: [usize; 3], last: [usize; 3], out: &mut Vec<CellShare>) {
         let mut crossed = [0usize; 3];
         let mut crossings = 0;
@@ -269,16 +275,30 @@ impl SatellitePoints {
         let planes = [0, 1, 2].map(|a| (first[a] + 1) as f64);
         let mut counts = [0u32; 8];
         let mut first_point = [usize::MAX; 8];
-        for (k, s) in self.points.iter().enumerate() {
-            let mut corner = 0;
+        // Each point's corner (the side of each crossed plane it lies on), a block of points at
+        // a time: the coordinate loop has no branch, so the compiler runs it on several points
+        // per instruction.
+        let mut corner = [0u8; POINT_BLOCK];
+        let n = self.points.len();
+        for start in (0..n).step_by(POINT_BLOCK) {
+            let len = (n - start).min(POINT_BLOCK);
+            let [xs, ys, zs] = [0, 1, 2].map(|c| &self.columns[c][start..start + len]);
+            let corner = &mut corner[..len];
+            corner.fill(0);
             for &a in crossed {
-                let x = rel[a] + (m.x_axis[a] * s.x + m.y_axis[a] * s.y + m.z_axis[a] * s.z);
-                corner |= usize::from(x >= planes[a]) << a;
+                let (mx, my, mz, r, plane) = (m.x_axis[a], m.y_axis[a], m.z_axis[a], rel[a], planes[a]);
+                for (((c, &x), &y), &z) in corner.iter_mut().zip(xs).zip(ys).zip(zs) {
+                    let coordinate = r + (mx * x + my * y + mz * z);
+                    *c |= u8::from(coordinate >= plane) << a;
+                }
             }
-            if counts[corner] == 0 {
-                first_point[corner] = k;
+            for (k, &c) in corner.iter().enumerate() {
+                let c = c as usize;
+                if counts[c] == 0 {
+                    first_point[c] = start + k;
+                }
+                counts[c] += 1;
             }
-            counts[corner] += 1;
         }
         let mut corners = [0usize; 8];
         let mut touched = 0;
@@ -373,7 +393,7 @@ impl ShapeMapping {
     }
 
     /// Append the shares of a particle at `pose` to `out`; they sum to `V`.
-    #[inline]
+    #[inline(always)]
     pub fn map_particle(&self, grid: &FluidGrid, pose: &Pose, out: &mut Vec<CellShare>) {
         match self {
             Self::SatellitePoints(points) => points.map_particle(grid, pose.position, pose.orientation, out),
@@ -381,6 +401,9 @@ impl ShapeMapping {
         }
     }
 }
+
+/// Satellite points placed per block of [`SatellitePoints::map_particle`]'s counting loop.
+const POINT_BLOCK: usize = 128;
 
 /// Particles per parallel task of [`SolidVolumeMapper::map_bed`].
 const CHUNK: usize = 256;
@@ -451,9 +474,7 @@ impl SolidVolumeMapper {
             .zip(self.buffers[..chunks].par_iter_mut())
             .for_each(|((poses, kinds), buffer)| {
                 buffer.clear();
-                for (pose, &kind) in poses.iter().zip(kinds) {
-                    mappings[kind as usize].map_particle(grid, pose, buffer);
-                }
+                map_chunk(mappings, grid, poses, kinds, buffer);
             });
         solid.clear();
         solid.resize(grid.cell_count(), 0.0);
@@ -463,6 +484,30 @@ impl SolidVolumeMapper {
             }
         }
     }
+}
+
+/// Append the shares of the particles `poses` (of mapping `kinds`) to `buffer`, with AVX2 where
+/// the processor has it (the same shares either way: the loops do the same operations, more at a
+/// time).
+fn map_chunk(mappings: &[ShapeMapping], grid: &FluidGrid, poses: &[Pose], kinds: &[u32], buffer: &mut Vec<CellShare>) {
+    #[inline(always)]
+    fn map(mappings: &[ShapeMapping], grid: &FluidGrid, poses: &[Pose], kinds: &[u32], buffer: &mut Vec<CellShare>) {
+        for (pose, &kind) in poses.iter().zip(kinds) {
+            mappings[kind as usize].map_particle(grid, pose, buffer);
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn map_avx2(mappings: &[ShapeMapping], grid: &FluidGrid, poses: &[Pose], kinds: &[u32], buffer: &mut Vec<CellShare>) {
+        map(mappings, grid, poses, kinds, buffer);
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        unsafe { map_avx2(mappings, grid, poses, kinds, buffer) };
+        return;
+    }
+    map(mappings, grid, poses, kinds, buffer);
 }
 
 /// Fill `void` (resized like `solid`) with the void fraction of every cell,
