@@ -182,30 +182,107 @@ pub struct Sphericities {
 impl Sphericities {
     /// The sphericities of `shape` at incidence `alpha` (Mema 2019, Eqs. 10–12).
     pub fn new(shape: &Shape, alpha: f64, lengthwise: LengthwiseSphericity) -> Self {
-        let dv = shape.volume_equivalent_diameter();
-        let sphere_section = PI * dv * dv / 4.0;
-        let crosswise = sphere_section / crosswise_projected_area(shape, alpha);
+        ShapeDrag::new(shape).sphericities(alpha, lengthwise)
+    }
+}
+
+/// What the drag closure needs of a shape that does not depend on the flow, worked out once:
+/// `d_v`, the sphere section `π d_v²/4`, `S/2`, `Φ` and the terms of `Re C_D` that depend on `Φ`
+/// alone (`16/√Φ`, `Φ^¾`, `10^(0.4 (−log10 Φ)^0.2)`). Each is the expression the per-particle
+/// closure would evaluate, so a drag from it is bit for bit the drag from the shape.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShapeDrag {
+    /// The shape.
+    pub shape: Shape,
+    /// `d_v` (m).
+    pub diameter: f64,
+    sphere_section: f64,
+    half_surface: f64,
+    sphericity: f64,
+    terms: SphericityTerms,
+}
+
+/// The terms of `Re C_D` that depend on `Φ` alone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SphericityTerms {
+    sixteen_over_root: f64,
+    power_three_quarters: f64,
+    shape_factor: f64,
+}
+
+impl SphericityTerms {
+    fn of(sphericity: f64) -> Self {
+        Self {
+            sixteen_over_root: 16.0 / sphericity.sqrt(),
+            power_three_quarters: sphericity.powf(0.75),
+            // Φ ≤ 1 for every body; the clamp keeps a sphere's Φ = 1 + 1 ulp from a NaN power.
+            shape_factor: 10f64.powf(0.4 * (-sphericity.log10()).max(0.0).powf(0.2)),
+        }
+    }
+
+    /// `Re · C_D` of Hölzer & Sommerfeld (2008), finite at `Re = 0`:
+    /// `8/√Φ∥ + 16/√Φ + 3 √Re / Φ^¾ + 0.42 Re · 10^(0.4 (−log10 Φ)^0.2) / Φ⊥`.
+    fn cd_times_re(&self, re: f64, s: &Sphericities) -> f64 {
+        8.0 / s.lengthwise.sqrt()
+            + self.sixteen_over_root
+            + 3.0 * re.sqrt() / self.power_three_quarters
+            + 0.42 * re * self.shape_factor / s.crosswise
+    }
+}
+
+impl ShapeDrag {
+    /// The flow-independent part of the closure for `shape`.
+    pub fn new(shape: &Shape) -> Self {
+        let diameter = shape.volume_equivalent_diameter();
+        let sphericity = shape.sphericity();
+        Self {
+            shape: *shape,
+            diameter,
+            sphere_section: PI * diameter * diameter / 4.0,
+            half_surface: 0.5 * shape.surface(),
+            sphericity,
+            terms: SphericityTerms::of(sphericity),
+        }
+    }
+
+    /// The sphericities at incidence `alpha` (Mema 2019, Eqs. 10–12).
+    pub fn sphericities(&self, alpha: f64, lengthwise: LengthwiseSphericity) -> Sphericities {
+        let crosswise = self.sphere_section / crosswise_projected_area(&self.shape, alpha);
         let lengthwise = match lengthwise {
-            LengthwiseSphericity::Exact => sphere_section / (0.5 * shape.surface() - lengthwise_projected_area(shape, alpha)),
+            LengthwiseSphericity::Exact => self.sphere_section / (self.half_surface - lengthwise_projected_area(&self.shape, alpha)),
             LengthwiseSphericity::Crosswise => crosswise,
         };
-        Self {
-            sphericity: shape.sphericity(),
+        Sphericities {
+            sphericity: self.sphericity,
             crosswise,
             lengthwise,
         }
     }
+
+    /// The drag on a particle of this shape (see [`drag`]).
+    pub fn drag(&self, gas: &GasProperties, options: &DragOptions, axis: DVec3, slip: DVec3, voidage: f64) -> Drag {
+        let dv = self.diameter;
+        let reynolds = reynolds_number(gas, dv, slip.length(), voidage, options.reynolds);
+        let incidence = incidence_angle(axis, slip);
+        let sphericities = self.sphericities(incidence, options.lengthwise);
+        let chi = di_felice_exponent(reynolds);
+        let convention_voidage = options.reynolds.apply(1.0, voidage);
+        let coefficient =
+            PI / 8.0 * gas.viscosity * dv * voidage.powf(2.0 - chi) * self.terms.cd_times_re(reynolds, &sphericities) / convention_voidage;
+        Drag {
+            diameter: dv,
+            reynolds,
+            incidence,
+            chi,
+            coefficient,
+            force: coefficient * slip,
+        }
+    }
 }
 
-/// `Re · C_D` of Hölzer & Sommerfeld (2008), finite at `Re = 0`:
-/// `8/√Φ∥ + 16/√Φ + 3 √Re / Φ^¾ + 0.42 Re · 10^(0.4 (−log10 Φ)^0.2) / Φ⊥`.
+/// `Re · C_D` of Hölzer & Sommerfeld (2008) for sphericities `s` (see [`holzer_sommerfeld_cd`]).
 fn holzer_sommerfeld_cd_times_re(re: f64, s: &Sphericities) -> f64 {
-    // Φ ≤ 1 for every body; the clamp keeps a sphere's Φ = 1 + 1 ulp from a NaN power.
-    let shape_factor = 10f64.powf(0.4 * (-s.sphericity.log10()).max(0.0).powf(0.2));
-    8.0 / s.lengthwise.sqrt()
-        + 16.0 / s.sphericity.sqrt()
-        + 3.0 * re.sqrt() / s.sphericity.powf(0.75)
-        + 0.42 * re * shape_factor / s.crosswise
+    SphericityTerms::of(s.sphericity).cd_times_re(re, s)
 }
 
 /// Drag coefficient of Hölzer & Sommerfeld (2008) (Mema 2019, Eq. 10):
@@ -253,22 +330,7 @@ pub struct Drag {
 /// `½ C_D ρ_f ε_f^(2−χ) (π/4) d_v² |v'|`, since `|v'| = Re μ_f / (ρ_f d_v ε_c)`), which stays
 /// finite at zero slip where `C_D` does not.
 pub fn drag(shape: &Shape, gas: &GasProperties, options: &DragOptions, axis: DVec3, slip: DVec3, voidage: f64) -> Drag {
-    let dv = shape.volume_equivalent_diameter();
-    let reynolds = reynolds_number(gas, dv, slip.length(), voidage, options.reynolds);
-    let incidence = incidence_angle(axis, slip);
-    let sphericities = Sphericities::new(shape, incidence, options.lengthwise);
-    let chi = di_felice_exponent(reynolds);
-    let convention_voidage = options.reynolds.apply(1.0, voidage);
-    let coefficient = PI / 8.0 * gas.viscosity * dv * voidage.powf(2.0 - chi) * holzer_sommerfeld_cd_times_re(reynolds, &sphericities)
-        / convention_voidage;
-    Drag {
-        diameter: dv,
-        reynolds,
-        incidence,
-        chi,
-        coefficient,
-        force: coefficient * slip,
-    }
+    ShapeDrag::new(shape).drag(gas, options, axis, slip, voidage)
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@
 //! `β = Σ K_p / V_cell`, `β ū_p = Σ K_p v_p / V_cell` (Eq. 8), which the next gas step uses.
 
 use crate::components::{HydroForce, Pose, Velocity};
-use crate::drag_closure::{DragOptions, GasProperties, ReynoldsConvention, drag, incidence_angle, reynolds_number};
+use crate::drag_closure::{DragOptions, GasProperties, ReynoldsConvention, ShapeDrag, incidence_angle, reynolds_number};
 use crate::gas_fields::{GasFields, GasSettings, MomentumExchange};
 use crate::shape::Shape;
 use crate::time::SimulationClock;
@@ -163,15 +163,6 @@ pub fn add_explicit_reaction(gas: &mut GasFields, forces: impl IntoIterator<Item
     }
 }
 
-/// One particle's hydrodynamic forces and its share of the exchange.
-struct ParticleHydro {
-    drag: DVec3,
-    pressure: DVec3,
-    state: SlipState,
-    coefficient: f64,
-    velocity: DVec3,
-}
-
 /// Drag and pressure-gradient force on every particle; gather the exchange for the next gas step.
 ///
 /// Runs first in the `Hydrodynamics` phase and starts it afresh: it writes `drag` and `pressure`
@@ -186,33 +177,49 @@ pub fn compute_drag(
 ) {
     let properties = settings.properties();
     let fields = &*gas;
-    let per_particle: Vec<ParticleHydro> = particles
-        .iter()
-        .collect::<Vec<_>>()
-        .par_iter()
-        .map(|(pose, velocity, shape, _, _)| {
-            let local = LocalGas::at(fields, pose, velocity);
-            let d = drag(shape, &properties, &coupling.drag, pose.axis(), local.slip, local.voidage);
-            ParticleHydro {
-                drag: d.force,
-                pressure: -shape.volume() * fields.pressure_gradient(local.cell),
-                state: SlipState {
+    // The flow-independent part of the closure, worked out once for the bed's shape.
+    let Some(bed_shape) = particles.iter().next().map(|(_, _, shape, _, _)| ShapeDrag::new(shape)) else {
+        gas.exchange = MomentumExchange::zero(gas.grid.cell_count());
+        return;
+    };
+    // Each particle's cell, drag coefficient and velocity, in particle order: its share of the
+    // exchange.
+    let mut shares: Vec<(usize, f64, DVec3)> = Vec::new();
+    for (poses, velocities, shapes, mut hydro, mut state) in particles.contiguous_iter_mut().expect("particle components are table-stored")
+    {
+        let chunk: Vec<(usize, f64, DVec3)> = (
+            poses,
+            velocities,
+            shapes,
+            hydro.bypass_change_detection(),
+            state.bypass_change_detection(),
+        )
+            .into_par_iter()
+            .with_min_len(512)
+            .map(|(pose, velocity, shape, hydro, state)| {
+                let closure = if *shape == bed_shape.shape {
+                    bed_shape
+                } else {
+                    ShapeDrag::new(shape)
+                };
+                let local = LocalGas::at(fields, pose, velocity);
+                let d = closure.drag(&properties, &coupling.drag, pose.axis(), local.slip, local.voidage);
+                *state = SlipState {
                     gas: local,
                     diameter: d.diameter,
                     reynolds: d.reynolds,
                     incidence: d.incidence,
-                },
-                coefficient: d.coefficient,
-                velocity: velocity.linear,
-            }
-        })
-        .collect();
-    for ((_, _, _, mut hydro, mut state), h) in particles.iter_mut().zip(&per_particle) {
-        *state = h.state;
-        hydro.drag = h.drag;
-        hydro.pressure = h.pressure;
-        hydro.lift = DVec3::ZERO;
-        hydro.torque = DVec3::ZERO;
+                };
+                *hydro = HydroForce {
+                    drag: d.force,
+                    pressure: -shape.volume() * fields.pressure_gradient(local.cell),
+                    lift: DVec3::ZERO,
+                    torque: DVec3::ZERO,
+                };
+                (local.cell, d.coefficient, velocity.linear)
+            })
+            .collect();
+        shares.extend(chunk);
     }
     let gas = gas.as_mut();
     let cells = gas.grid.cell_count();
@@ -220,9 +227,9 @@ pub fn compute_drag(
     if coupling.mode == CouplingMode::TwoWay {
         let volume = gas.grid.cell_volume();
         // In particle order, so the sums do not depend on the number of threads.
-        for h in &per_particle {
-            exchange.beta[h.state.gas.cell] += h.coefficient / volume;
-            exchange.beta_velocity[h.state.gas.cell] += h.coefficient * h.velocity / volume;
+        for &(cell, coefficient, velocity) in &shares {
+            exchange.beta[cell] += coefficient / volume;
+            exchange.beta_velocity[cell] += coefficient * velocity / volume;
         }
     }
     gas.exchange = exchange;
