@@ -7,9 +7,10 @@
 //! Both halves advance the particle arrays, the live state between coupling steps
 //! (`particle_arrays`).
 
-use crate::components::axis_of;
-use crate::free_rotor;
-use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays};
+use crate::free_rotor::{angular_velocity_of, axis_of_quat, rotate_of};
+use crate::lanes::{Lanes, Quat, Real, V3};
+use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays, ParticleGeometry, ParticleLoad, ParticleMotion, ParticleRotation};
+use crate::shape::MassProperties;
 use crate::time::TimeStep;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
@@ -20,31 +21,146 @@ use serde::{Deserialize, Serialize};
 #[derive(Resource, Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Gravity(pub DVec3);
 
+/// One block of `N` particles as lanes: what the integrator reads and writes of them.
+struct Block<const N: usize> {
+    position: V3<Lanes<N>>,
+    velocity: V3<Lanes<N>>,
+    orientation: Quat<Lanes<N>>,
+    angular_momentum: V3<Lanes<N>>,
+    force: V3<Lanes<N>>,
+    torque: V3<Lanes<N>>,
+    inverse_mass: Lanes<N>,
+    inverse_inertia: (Lanes<N>, Lanes<N>),
+}
+
+/// The particles of one parallel task of the integrator.
+struct Chunk<'a> {
+    geometry: &'a mut [ParticleGeometry],
+    motion: &'a mut [ParticleMotion],
+    rotation: &'a mut [ParticleRotation],
+    load: &'a [ParticleLoad],
+    mass: &'a [MassProperties],
+}
+
+impl Chunk<'_> {
+    /// Particles `index[0..N]` as lanes, the force and torque summed as the step applies them
+    /// (contact + hydrodynamic).
+    #[inline(always)]
+    fn gather<const N: usize>(&self, index: [usize; N]) -> Block<N> {
+        let (g, m, r, l, p) = (
+            index.map(|k| &self.geometry[k]),
+            index.map(|k| &self.motion[k]),
+            index.map(|k| &self.rotation[k]),
+            index.map(|k| &self.load[k]),
+            index.map(|k| &self.mass[k]),
+        );
+        Block {
+            position: V3::gather(g.map(|g| g.position)),
+            velocity: V3::gather(m.map(|m| m.velocity)),
+            orientation: Quat::gather(r.map(|r| r.orientation)),
+            angular_momentum: V3::gather(r.map(|r| r.angular_momentum)),
+            force: V3::gather(l.map(|l| l.contact_force)) + V3::gather(l.map(|l| l.hydro_force)),
+            torque: V3::gather(l.map(|l| l.contact_torque)) + V3::gather(l.map(|l| l.hydro_torque)),
+            inverse_mass: Lanes(p.map(|p| p.inverse_mass)),
+            inverse_inertia: (Lanes(p.map(|p| p.inverse_axial)), Lanes(p.map(|p| p.inverse_transverse))),
+        }
+    }
+
+    /// Run `kick` on the chunk's particles `N` at a time (a last block with fewer repeats its
+    /// last particle in the empty lanes, whose results are dropped).
+    #[inline(always)]
+    fn blocks<const N: usize>(&mut self, kick: impl Fn(&mut Block<N>), full_step: bool) {
+        let count = self.geometry.len();
+        let mut start = 0;
+        while start < count {
+            let filled = (count - start).min(N);
+            let index: [usize; N] = std::array::from_fn(|l| start + l.min(filled - 1));
+            let mut b = self.gather(index);
+            kick(&mut b);
+            let axis = axis_of_quat(b.orientation);
+            let angular_velocity = angular_velocity_of(b.orientation, b.angular_momentum, b.inverse_inertia);
+            for (l, &k) in index.iter().enumerate().take(filled) {
+                if full_step {
+                    self.geometry[k].position = b.position.lane(l);
+                    self.geometry[k].axis = axis.lane(l);
+                    self.rotation[k].orientation = b.orientation.lane(l);
+                }
+                self.motion[k].velocity = b.velocity.lane(l);
+                self.motion[k].angular_velocity = angular_velocity.lane(l);
+                self.rotation[k].angular_momentum = b.angular_momentum.lane(l);
+            }
+            start += filled;
+        }
+    }
+}
+
+/// Split the arrays into the integrator's parallel tasks and run `f` on each.
+fn for_each_chunk(arrays: &mut ParticleArrays, f: impl Fn(&mut Chunk) + Sync + Send) {
+    (
+        arrays.geometry.par_chunks_mut(PARTICLE_CHUNK),
+        arrays.motion.par_chunks_mut(PARTICLE_CHUNK),
+        arrays.rotation.par_chunks_mut(PARTICLE_CHUNK),
+        arrays.load.par_chunks(PARTICLE_CHUNK),
+        arrays.mass.par_chunks(PARTICLE_CHUNK),
+    )
+        .into_par_iter()
+        .for_each(|(geometry, motion, rotation, load, mass)| {
+            f(&mut Chunk {
+                geometry,
+                motion,
+                rotation,
+                load,
+                mass,
+            })
+        });
+}
+
+/// Run `f` with four lanes in AVX registers where the processor has them, else two in SSE2
+/// registers: the lanes do what one particle does, so either gives the same bits.
+#[inline(always)]
+fn dispatch(chunk: &mut Chunk, two: impl Fn(&mut Chunk), four: impl Fn(&mut Chunk)) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn with_avx2(chunk: &mut Chunk, four: &impl Fn(&mut Chunk)) {
+            four(chunk);
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            unsafe { with_avx2(chunk, &four) };
+            return;
+        }
+    }
+    let _ = &four;
+    two(chunk);
+}
+
+/// `v ← v + (F/m + g) Δt/2` and `L ← L + T Δt/2` on a block.
+#[inline(always)]
+fn half_kick<const N: usize>(b: &mut Block<N>, g: DVec3, dt: f64) {
+    let half = Lanes::splat(0.5 * dt);
+    b.velocity = b.velocity + (b.force.scale(b.inverse_mass) + V3::splat(g)).scale(half);
+    b.angular_momentum = b.angular_momentum + b.torque.scale(half);
+}
+
 /// First half of the step on the arrays: half kick, drift, rotor; the geometry's axis follows
 /// the new orientation.
 pub fn integrate_first_half(mut arrays: ResMut<ParticleArrays>, step: Res<TimeStep>, gravity: Res<Gravity>) {
     let (dt, g) = (step.dt, gravity.0);
     let arrays = arrays.as_mut();
     arrays.published = false;
-    (
-        &mut arrays.geometry,
-        &mut arrays.motion,
-        &mut arrays.rotation,
-        &arrays.load,
-        &arrays.mass,
-    )
-        .into_par_iter()
-        .with_min_len(PARTICLE_CHUNK)
-        .for_each(|(geometry, motion, rotation, load, mass)| {
-            let force = load.contact_force + load.hydro_force;
-            let torque = load.contact_torque + load.hydro_torque;
-            motion.velocity += (force * mass.inverse_mass + g) * (0.5 * dt);
-            geometry.position += motion.velocity * dt;
-            rotation.angular_momentum += torque * (0.5 * dt);
-            rotation.orientation = free_rotor::rotate(rotation.orientation, rotation.angular_momentum, mass, dt);
-            motion.angular_velocity = free_rotor::angular_velocity(rotation.orientation, rotation.angular_momentum, mass);
-            geometry.axis = axis_of(rotation.orientation);
-        });
+    #[inline(always)]
+    fn first<const N: usize>(chunk: &mut Chunk, g: DVec3, dt: f64) {
+        chunk.blocks::<N>(
+            |b| {
+                half_kick(b, g, dt);
+                b.position = b.position + b.velocity.scale(Lanes::splat(dt));
+                b.orientation = rotate_of(b.orientation, b.angular_momentum, b.inverse_inertia, dt);
+            },
+            true,
+        );
+    }
+    for_each_chunk(arrays, |chunk| dispatch(chunk, |c| first::<2>(c, g, dt), |c| first::<4>(c, g, dt)));
 }
 
 /// Second half of the step on the arrays: half kick with the new forces.
@@ -52,14 +168,11 @@ pub fn integrate_second_half(mut arrays: ResMut<ParticleArrays>, step: Res<TimeS
     let (dt, g) = (step.dt, gravity.0);
     let arrays = arrays.as_mut();
     arrays.published = false;
-    (&mut arrays.motion, &mut arrays.rotation, &arrays.load, &arrays.mass)
-        .into_par_iter()
-        .with_min_len(PARTICLE_CHUNK)
-        .for_each(|(motion, rotation, load, mass)| {
-            let force = load.contact_force + load.hydro_force;
-            let torque = load.contact_torque + load.hydro_torque;
-            motion.velocity += (force * mass.inverse_mass + g) * (0.5 * dt);
-            rotation.angular_momentum += torque * (0.5 * dt);
-            motion.angular_velocity = free_rotor::angular_velocity(rotation.orientation, rotation.angular_momentum, mass);
-        });
+    #[inline(always)]
+    fn second<const N: usize>(chunk: &mut Chunk, g: DVec3, dt: f64) {
+        chunk.blocks::<N>(|b| half_kick(b, g, dt), false);
+    }
+    for_each_chunk(arrays, |chunk| {
+        dispatch(chunk, |c| second::<2>(c, g, dt), |c| second::<4>(c, g, dt))
+    });
 }

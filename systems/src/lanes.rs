@@ -7,7 +7,7 @@
 //! ([`Real::select`]): every lane computes both sides and keeps the one its condition picks, so the
 //! answer is the one the branch would have given.
 
-use glam::DVec3;
+use glam::{DQuat, DVec3};
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A number type the pair kernels run on: `f64`, or several `f64` lanes at once.
@@ -38,6 +38,10 @@ pub trait Real: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Se
     fn not(a: Self::Mask) -> Self::Mask;
     /// `yes` where `mask` holds, else `no`.
     fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
+    /// Whether `mask` holds in some lane.
+    fn any(mask: Self::Mask) -> bool;
+    /// `f` of every lane.
+    fn map(self, f: impl Fn(f64) -> f64) -> Self;
 
     /// `f64::max` for operands that are not NaN.
     #[inline(always)]
@@ -112,6 +116,14 @@ impl Real for f64 {
         let m = (mask as u64).wrapping_neg();
         f64::from_bits((yes.to_bits() & m) | (no.to_bits() & !m))
     }
+    #[inline(always)]
+    fn any(mask: bool) -> bool {
+        mask
+    }
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        f(self)
+    }
 }
 
 /// `N` `f64` lanes.
@@ -141,11 +153,6 @@ impl<const N: usize> Lanes<N> {
     #[inline(always)]
     pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
         Self(std::array::from_fn(f))
-    }
-
-    #[inline(always)]
-    fn map(self, f: impl Fn(f64) -> f64) -> Self {
-        Self::from_fn(|k| f(self.0[k]))
     }
 
     #[inline(always)]
@@ -250,6 +257,14 @@ impl<const N: usize> Real for Lanes<N> {
     fn select(mask: LaneMask<N>, yes: Self, no: Self) -> Self {
         Self::from_fn(|k| f64::from_bits((yes.0[k].to_bits() & mask.0[k]) | (no.0[k].to_bits() & !mask.0[k])))
     }
+    #[inline(always)]
+    fn any(mask: LaneMask<N>) -> bool {
+        mask.0.iter().any(|&m| m != 0)
+    }
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        Self::from_fn(|k| f(self.0[k]))
+    }
 }
 
 /// A 3-vector of [`Real`]s, with glam's `DVec3` arithmetic written out operation for operation
@@ -326,6 +341,97 @@ impl<R: Real> V3<R> {
             R::select(mask, yes.y, no.y),
             R::select(mask, yes.z, no.z),
         )
+    }
+}
+
+/// A quaternion `(x, y, z, w)` of [`Real`]s, with glam's `DQuat` product and normalisation
+/// written out operation for operation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quat<R> {
+    /// x component.
+    pub x: R,
+    /// y component.
+    pub y: R,
+    /// z component.
+    pub z: R,
+    /// w (scalar) component.
+    pub w: R,
+}
+
+impl<R: Real> Quat<R> {
+    /// The product `self · rhs`, as glam's `mul_quat` sums it.
+    #[inline(always)]
+    pub fn mul(self, rhs: Self) -> Self {
+        let (x0, y0, z0, w0) = (self.x, self.y, self.z, self.w);
+        let (x1, y1, z1, w1) = (rhs.x, rhs.y, rhs.z, rhs.w);
+        Self {
+            x: w0 * x1 + x0 * w1 + y0 * z1 - z0 * y1,
+            y: w0 * y1 - x0 * z1 + y0 * w1 + z0 * x1,
+            z: w0 * z1 + x0 * y1 - y0 * x1 + z0 * w1,
+            w: w0 * w1 - x0 * x1 - y0 * y1 - z0 * z1,
+        }
+    }
+
+    /// `self / |self|`, as glam normalises (times the reciprocal length).
+    #[inline(always)]
+    pub fn normalize(self) -> Self {
+        let length = ((self.x * self.x) + (self.y * self.y) + (self.z * self.z) + (self.w * self.w)).sqrt();
+        let recip = R::splat(1.0) / length;
+        Self {
+            x: self.x * recip,
+            y: self.y * recip,
+            z: self.z * recip,
+            w: self.w * recip,
+        }
+    }
+
+    /// `yes` where `mask` holds, else `no`.
+    #[inline(always)]
+    pub fn select(mask: R::Mask, yes: Self, no: Self) -> Self {
+        Self {
+            x: R::select(mask, yes.x, no.x),
+            y: R::select(mask, yes.y, no.y),
+            z: R::select(mask, yes.z, no.z),
+            w: R::select(mask, yes.w, no.w),
+        }
+    }
+}
+
+impl From<DQuat> for Quat<f64> {
+    #[inline(always)]
+    fn from(q: DQuat) -> Self {
+        Self {
+            x: q.x,
+            y: q.y,
+            z: q.z,
+            w: q.w,
+        }
+    }
+}
+
+impl From<Quat<f64>> for DQuat {
+    #[inline(always)]
+    fn from(q: Quat<f64>) -> Self {
+        DQuat::from_xyzw(q.x, q.y, q.z, q.w)
+    }
+}
+
+impl<const N: usize> Quat<Lanes<N>> {
+    /// The quaternions `q[0..N]` as lanes.
+    #[inline(always)]
+    pub fn gather(q: [DQuat; N]) -> Self {
+        Self {
+            x: Lanes::from_fn(|k| q[k].x),
+            y: Lanes::from_fn(|k| q[k].y),
+            z: Lanes::from_fn(|k| q[k].z),
+            w: Lanes::from_fn(|k| q[k].w),
+        }
+    }
+
+    /// Lane `k` as a quaternion.
+    #[inline(always)]
+    pub fn lane(self, k: usize) -> DQuat {
+        DQuat::from_xyzw(self.x.0[k], self.y.0[k], self.z.0[k], self.w.0[k])
     }
 }
 
