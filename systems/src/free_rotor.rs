@@ -30,7 +30,7 @@ pub fn rotate_of<R: Real>(orientation: Quat<R>, l: V3<R>, (inverse_axial, invers
     let spin_rate = (inverse_axial - inverse_transverse) * l.dot(axis);
     let (s, c) = half_angle_sin_cos(spin_rate * dt);
     // q · (0, 0, s, c): the body-frame spin about ẑ, multiplied out.
-    let q = lab.mul(orientation);
+    let q = lab.times(orientation);
     let turned = Quat {
         x: q.x * c + q.y * s,
         y: q.y * c - q.x * s,

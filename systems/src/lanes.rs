@@ -361,7 +361,7 @@ pub struct Quat<R> {
 impl<R: Real> Quat<R> {
     /// The product `self · rhs`, as glam's `mul_quat` sums it.
     #[inline(always)]
-    pub fn mul(self, rhs: Self) -> Self {
+    pub fn times(self, rhs: Self) -> Self {
         let (x0, y0, z0, w0) = (self.x, self.y, self.z, self.w);
         let (x1, y1, z1, w1) = (rhs.x, rhs.y, rhs.z, rhs.w);
         Self {
