@@ -161,7 +161,7 @@ enum BedLaws {
 impl BedLaws {
     fn new(laws: &ContactLaws, arrays: &ParticleArrays) -> Self {
         match arrays.uniform {
-            Some(UniformParticles { mass, radius }) => {
+            Some(UniformParticles { mass, radius, .. }) => {
                 let g = ParticleGeometry {
                     radius,
                     ..ParticleGeometry::default()

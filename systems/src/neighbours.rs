@@ -147,11 +147,21 @@ impl NeighbourList {
         let old_offsets = offsets(n, old_pairs.iter().map(|p| p.first));
         let states = &arrays.geometry[..];
 
+        // A bed of equal particles tests centres against one reach, from the centres alone.
+        let columns: Option<[Vec<f64>; 3]> = arrays
+            .uniform
+            .map(|_| [0, 1, 2].map(|a| states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.position[a]).collect()));
         let search = Search {
             states,
             grid: &grid,
             cell_start: &cell_start,
             skin: self.skin,
+            centres: arrays.uniform.zip(columns.as_ref()).map(|(u, [x, y, z])| Centres {
+                x,
+                y,
+                z,
+                range: u.radius + u.radius + self.skin + u.half_shaft + u.half_shaft,
+            }),
         };
         let chunks: Vec<(Vec<ParticlePair>, Vec<ContactHistory>)> = (0..n.div_ceil(BUILD_CHUNK))
             .into_par_iter()
@@ -159,9 +169,10 @@ impl NeighbourList {
                 let mut pairs = Vec::new();
                 let mut history = Vec::new();
                 let mut partners = Vec::new();
+                let mut near = Vec::new();
                 for i in c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n) {
                     partners.clear();
-                    search.partners(i, cell_of[i], &mut partners);
+                    search.partners(i, cell_of[i], &mut near, &mut partners);
                     // The old pairs of i and its partners are both sorted by the second particle:
                     // one merge carries the histories over.
                     let range = old_offsets[i] as usize..old_offsets[i + 1] as usize;
@@ -323,24 +334,10 @@ fn bin(states: &[ParticleGeometry], grid: &CellGrid) -> (Vec<u32>, Vec<u32>, Vec
     (cell_of, cell_start, members)
 }
 
-/// The cells after a cell in flat order among its 26 neighbours, as `(dx, dy, dz)`, in
-/// increasing flat order: with the particles numbered in cell order, the members of these cells
-/// are exactly the neighbours of a particle that come after its cell.
-const FORWARD_CELLS: [[isize; 3]; 13] = [
-    [1, 0, 0],
-    [-1, 1, 0],
-    [0, 1, 0],
-    [1, 1, 0],
-    [-1, -1, 1],
-    [0, -1, 1],
-    [1, -1, 1],
-    [-1, 0, 1],
-    [0, 0, 1],
-    [1, 0, 1],
-    [-1, 1, 1],
-    [0, 1, 1],
-    [1, 1, 1],
-];
+/// The rows of cells, as `(dy, dz)`, whose cells at `dx = −1, 0, 1` come after a cell in flat
+/// order, in increasing flat order: with the particles numbered in cell order, their members and
+/// those of the next cell in x are exactly the neighbours of a particle that come after its cell.
+const FORWARD_ROWS: [[isize; 2]; 4] = [[1, 0], [-1, 1], [0, 1], [1, 1]];
 
 /// What the search for a particle's partners reads: the geometry in cell order and the cells.
 struct Search<'a> {
@@ -349,74 +346,127 @@ struct Search<'a> {
     /// `cell_start[c]..cell_start[c + 1]` are the members of cell `c`.
     cell_start: &'a [u32],
     skin: f64,
+    /// For a bed of equal particles: the centres by coordinate and the one centre reach.
+    centres: Option<Centres<'a>>,
+}
+
+/// The particle centres by coordinate (in cell order), and the centre distance below which a
+/// pair of the bed's equal particles may come within reach, `2R + skin + l`.
+struct Centres<'a> {
+    x: &'a [f64],
+    y: &'a [f64],
+    z: &'a [f64],
+    range: f64,
 }
 
 impl Search<'_> {
     /// Particles `j > i` whose axes come within `R_i + R_j + skin` of particle `i`'s axis (in
     /// cell `cell`), in increasing order: the later members of `i`'s own cell, then the members
-    /// of the cells after it in flat order (a half stencil: each pair is looked at once). Four
+    /// of the 13 neighbour cells after it in flat order (a half stencil: each pair is looked at
+    /// once). Four
     /// candidates at a time in AVX registers where the processor has them, else two; either way
     /// the same list.
-    fn partners(&self, i: usize, cell: u32, out: &mut Vec<u32>) {
+    /// `near` is scratch space.
+    fn partners(&self, i: usize, cell: u32, near: &mut Vec<u32>, out: &mut Vec<u32>) {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the processor has AVX2, checked just above.
-                unsafe { self.partners_avx2(i, cell, out) };
+                unsafe { self.partners_avx2(i, cell, near, out) };
             } else {
-                self.partners_in_lanes::<2>(i, cell, out);
+                self.partners_in_lanes::<2>(i, cell, near, out);
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        self.partners_in_lanes::<2>(i, cell, out);
+        self.partners_in_lanes::<2>(i, cell, near, out);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn partners_avx2(&self, i: usize, cell: u32, out: &mut Vec<u32>) {
-        self.partners_in_lanes::<4>(i, cell, out);
+    fn partners_avx2(&self, i: usize, cell: u32, near: &mut Vec<u32>, out: &mut Vec<u32>) {
+        self.partners_in_lanes::<4>(i, cell, near, out);
     }
 
-    /// [`Self::partners`], `N` candidates at a time.
+    /// [`Self::partners`], `N` candidates at a time, in two stages: the centres within reach
+    /// (`|r_j − r_i| < R_i + R_j + skin + l_i/2 + l_j/2`), kept in a list without a branch, then
+    /// the closest points of the axes for those alone.
     #[inline(always)]
-    fn partners_in_lanes<const N: usize>(&self, i: usize, cell: u32, out: &mut Vec<u32>) {
+    fn partners_in_lanes<const N: usize>(&self, i: usize, cell: u32, near: &mut Vec<u32>, out: &mut Vec<u32>) {
         let (states, grid, cell_start) = (self.states, self.grid, self.cell_start);
         let si = &states[i];
         let (ri, ui) = (V3::<Lanes<N>>::splat(si.position), V3::<Lanes<N>>::splat(si.axis));
         let (radius_i, half_i) = (Lanes::<N>::splat(si.radius), Lanes::<N>::splat(si.half_shaft));
         let skin = Lanes::<N>::splat(self.skin);
-        let mut consider = |members: std::ops::Range<usize>| {
-            let mut start = members.start;
-            while start < members.end {
-                let filled = (members.end - start).min(N);
+        // The forward cells of a row of x are neighbours in flat order, so their members are
+        // one run of indices: the rest of this cell and the next one in x, then three cells of
+        // the next row in y, then three of each of three rows in the next layer.
+        let [cx, cy, cz] = grid.cell_coords(cell);
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(grid.dims[0] - 1));
+        let row =
+            |y: usize, z: usize, from: usize| cell_start[grid.flat(from, y, z)] as usize..cell_start[grid.flat(x1, y, z) + 1] as usize;
+        let own = i + 1..row(cy, cz, cx).end;
+        let forward = FORWARD_ROWS.iter().filter_map(|&[dy, dz]| {
+            let (y, z) = (cy as isize + dy, cz + dz as usize);
+            (y >= 0 && (y as usize) < grid.dims[1] && z < grid.dims[2]).then(|| row(y as usize, z, x0))
+        });
+        near.clear();
+        let mut count = 0;
+        for range in std::iter::once(own).chain(forward) {
+            near.resize(count + range.len() + N, 0);
+            let mut start = range.start;
+            if let Some(centres) = &self.centres {
+                // Whole blocks read the centres straight from their columns.
+                let range2 = Lanes::<N>::splat(centres.range * centres.range);
+                while start + N <= range.end {
+                    let rj = V3::new(
+                        Lanes::from_fn(|l| centres.x[start + l]),
+                        Lanes::from_fn(|l| centres.y[start + l]),
+                        Lanes::from_fn(|l| centres.z[start + l]),
+                    );
+                    let within = Lanes::lt((ri - rj).length_squared(), range2);
+                    for l in 0..N {
+                        near[count] = (start + l) as u32;
+                        count += within.lane(l) as usize;
+                    }
+                    start += N;
+                }
+            }
+            while start < range.end {
+                let filled = (range.end - start).min(N);
                 // A last block with fewer candidates repeats its last one in the empty lanes.
                 let j: [usize; N] = std::array::from_fn(|l| start + l.min(filled - 1));
                 let g = j.map(|j| &states[j]);
                 let rj = V3::gather(g.map(|g| g.position));
                 let (radius_j, half_j) = (Lanes(g.map(|g| g.radius)), Lanes(g.map(|g| g.half_shaft)));
-                let contact_range = radius_i + radius_j + skin;
-                let centre_range = contact_range + half_i + half_j;
-                let near = Lanes::lt((ri - rj).length_squared(), centre_range * centre_range);
-                if (0..filled).any(|l| near.lane(l)) {
-                    let uj = V3::gather(g.map(|g| g.axis));
-                    let (_, _, separation) = closest_points_of(ri, ui, half_i, rj, uj, half_j);
-                    let within = Lanes::and(near, Lanes::lt(separation.length_squared(), contact_range * contact_range));
-                    out.extend((0..filled).filter(|&l| within.lane(l)).map(|l| j[l] as u32));
+                let centre_range = radius_i + radius_j + skin + half_i + half_j;
+                let within = Lanes::lt((ri - rj).length_squared(), centre_range * centre_range);
+                for (l, &j) in j.iter().enumerate().take(filled) {
+                    near[count] = j as u32;
+                    count += within.lane(l) as usize;
                 }
                 start += filled;
             }
-        };
-        let c = cell as usize;
-        consider(i + 1..cell_start[c + 1] as usize);
-        let [cx, cy, cz] = grid.cell_coords(cell);
-        for [dx, dy, dz] in FORWARD_CELLS {
-            let (x, y, z) = (cx as isize + dx, cy as isize + dy, cz as isize + dz);
-            if x < 0 || y < 0 || x >= grid.dims[0] as isize || y >= grid.dims[1] as isize || z >= grid.dims[2] as isize {
-                continue;
-            }
-            let neighbour = grid.flat(x as usize, y as usize, z as usize);
-            consider(cell_start[neighbour] as usize..cell_start[neighbour + 1] as usize);
         }
+        let first = out.len();
+        out.resize(first + count + N, 0);
+        let mut found = first;
+        let mut start = 0;
+        while start < count {
+            let filled = (count - start).min(N);
+            let j: [usize; N] = std::array::from_fn(|l| near[start + l.min(filled - 1)] as usize);
+            let g = j.map(|j| &states[j]);
+            let (rj, uj) = (V3::gather(g.map(|g| g.position)), V3::gather(g.map(|g| g.axis)));
+            let (radius_j, half_j) = (Lanes(g.map(|g| g.radius)), Lanes(g.map(|g| g.half_shaft)));
+            let contact_range = radius_i + radius_j + skin;
+            let (_, _, separation) = closest_points_of(ri, ui, half_i, rj, uj, half_j);
+            let within = Lanes::lt(separation.length_squared(), contact_range * contact_range);
+            for (l, &j) in j.iter().enumerate().take(filled) {
+                out[found] = j as u32;
+                found += within.lane(l) as usize;
+            }
+            start += filled;
+        }
+        out.truncate(found);
     }
 }
 

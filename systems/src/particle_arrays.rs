@@ -77,13 +77,15 @@ pub struct ParticleLoad {
     pub hydro_torque: DVec3,
 }
 
-/// The mass and radius shared by every particle of a bed of equal particles.
+/// The mass, radius and shaft shared by every particle of a bed of equal particles.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UniformParticles {
     /// Mass (kg).
     pub mass: f64,
     /// Cylinder radius `R` (m).
     pub radius: f64,
+    /// Half shaft length `l/2` (m).
+    pub half_shaft: f64,
 }
 
 /// The particle state, in spatial order.
@@ -103,7 +105,7 @@ pub struct ParticleArrays {
     pub order: Vec<u32>,
     /// Array index of each query row.
     pub rank: Vec<u32>,
-    /// The mass and radius every particle has, when all have the same (set by the gather).
+    /// The mass, radius and shaft every particle has, when all have the same (set by the gather).
     pub uniform: Option<UniformParticles>,
     /// Whether the arrays hold the current state. While they do not (before the first step, or
     /// after the components were changed from outside the step), the components do, and the next
@@ -276,10 +278,15 @@ pub fn gather_particles(particles: StateQuery, mut arrays: ResMut<ParticleArrays
             *mass_out = mass[r];
         });
     arrays.uniform = arrays.geometry.first().zip(arrays.motion.first()).and_then(|(g0, m0)| {
-        let same = arrays.geometry.par_iter().all(|g| g.radius == g0.radius) && arrays.motion.par_iter().all(|m| m.mass == m0.mass);
+        let same = arrays
+            .geometry
+            .par_iter()
+            .all(|g| g.radius == g0.radius && g.half_shaft == g0.half_shaft)
+            && arrays.motion.par_iter().all(|m| m.mass == m0.mass);
         same.then_some(UniformParticles {
             mass: m0.mass,
             radius: g0.radius,
+            half_shaft: g0.half_shaft,
         })
     });
     arrays.live = true;
