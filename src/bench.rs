@@ -24,6 +24,10 @@ pub struct BenchReport {
     pub throughputs: Vec<f64>,
     /// Share of wall time per phase over all repeats, in [`Phase::ORDER`] order.
     pub phase_share: [f64; Phase::ORDER.len()],
+    /// Share of wall time per phase spent in sections that run on one thread.
+    pub serial_share: [f64; Phase::ORDER.len()],
+    /// Share of wall time between the last phase of a step and the first of the next.
+    pub between_steps_share: f64,
     /// Neighbour-list builds during the timed steps.
     pub builds: u64,
     /// Listed particle pairs per particle at the end.
@@ -97,11 +101,23 @@ impl BenchReport {
             "per particle         {:.2} listed pairs, {:.2} touching",
             self.pairs_per_particle, self.contacts_per_particle
         );
-        for (phase, share) in Phase::ORDER.iter().zip(self.phase_share) {
+        for ((phase, share), serial) in Phase::ORDER.iter().zip(self.phase_share).zip(self.serial_share) {
             if share > 0.0005 {
-                let _ = writeln!(s, "  {:<22} {:5.1} %", format!("{phase:?}"), 100.0 * share);
+                let _ = writeln!(
+                    s,
+                    "  {:<22} {:5.1} %   on one thread {:5.2} %",
+                    format!("{phase:?}"),
+                    100.0 * share,
+                    100.0 * serial
+                );
             }
         }
+        let _ = writeln!(
+            s,
+            "on one thread        {:.2} % of the step (sections timed as serial), {:.2} % between steps",
+            100.0 * self.serial_share.iter().sum::<f64>(),
+            100.0 * self.between_steps_share
+        );
         let gas = self.gas_share();
         if gas > 0.0 {
             let _ = writeln!(
@@ -208,17 +224,24 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
     let builds_before = sim.world().resource::<NeighbourList>().builds;
     let mut throughputs = Vec::with_capacity(repeats);
     let mut seconds = [0.0; Phase::ORDER.len()];
+    let mut serial = [0.0; Phase::ORDER.len()];
+    let mut between_steps = 0.0;
     for _ in 0..repeats.max(1) {
         sim.restart_timings();
         let start = Instant::now();
         sim.steps(steps);
         throughputs.push((steps as f64 * particles as f64) / start.elapsed().as_secs_f64());
-        for (total, s) in seconds.iter_mut().zip(sim.world().resource::<PhaseTimings>().seconds) {
+        let timings = sim.world().resource::<PhaseTimings>();
+        for (total, s) in seconds.iter_mut().zip(timings.seconds) {
             *total += s;
         }
+        for (total, s) in serial.iter_mut().zip(timings.serial_seconds) {
+            *total += s;
+        }
+        between_steps += timings.between_steps;
     }
     throughputs.sort_by(f64::total_cmp);
-    let total: f64 = seconds.iter().sum();
+    let total: f64 = seconds.iter().sum::<f64>() + between_steps;
     let step_seconds = particles as f64 / throughputs[throughputs.len() / 2];
     let upkeep = upkeep(&mut sim, step_seconds)?;
     Ok(BenchReport {
@@ -226,6 +249,8 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
         threads,
         throughputs,
         phase_share: seconds.map(|s| s / total),
+        serial_share: serial.map(|s| s / total),
+        between_steps_share: between_steps / total,
         builds: sim.world().resource::<NeighbourList>().builds - builds_before,
         pairs_per_particle: sim.world().resource::<NeighbourList>().pairs.len() as f64 / particles as f64,
         contacts_per_particle: sim.world().resource::<ContactResults>().contact_count().0 as f64 / particles as f64,

@@ -65,14 +65,16 @@ fn final_hash(text: &str, threads: usize) -> (u64, u64) {
 }
 
 #[test]
-fn one_and_two_threads_give_bit_identical_states() {
+fn one_two_three_and_seven_threads_give_bit_identical_states() {
     for text in [SCENARIO.to_string(), with_gas()] {
         let (one, builds) = final_hash(&text, 1);
         let (two, _) = final_hash(&text, 2);
         // The run must exercise list rebuilds and contacts, or the comparison proves little.
         assert!(builds > 10, "only {builds} neighbour builds");
         assert_eq!(one, two, "1 thread: {one:016x}, 2 threads: {two:016x}");
-        let (three, _) = final_hash(&text, 3);
-        assert_eq!(one, three, "1 thread: {one:016x}, 3 threads: {three:016x}");
+        for threads in [3, 7] {
+            let (many, _) = final_hash(&text, threads);
+            assert_eq!(one, many, "1 thread: {one:016x}, {threads} threads: {many:016x}");
+        }
     }
 }

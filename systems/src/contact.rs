@@ -543,13 +543,14 @@ pub fn compute_contacts(
     let (geometry, motion, load) = (&arrays.geometry[..], &arrays.motion[..], &mut arrays.load[..]);
     let list = list.as_mut();
     let results = results.as_mut();
-    results.touching.resize(list.pairs.len(), false);
-    results.pairs.resize(list.pairs.len(), SecondShare::default());
-    results.walls.resize(list.wall_pairs.len(), WallContact::default());
-
-    let chunk_bounds: Vec<(usize, usize)> = (0..n.div_ceil(PARTICLE_CHUNK))
-        .map(|c| (c * PARTICLE_CHUNK, ((c + 1) * PARTICLE_CHUNK).min(n)))
-        .collect();
+    let chunk_bounds: Vec<(usize, usize)> = crate::serial_time::on_one_thread(|| {
+        results.touching.resize(list.pairs.len(), false);
+        results.pairs.resize(list.pairs.len(), SecondShare::default());
+        results.walls.resize(list.wall_pairs.len(), WallContact::default());
+        (0..n.div_ceil(PARTICLE_CHUNK))
+            .map(|c| (c * PARTICLE_CHUNK, ((c + 1) * PARTICLE_CHUNK).min(n)))
+            .collect()
+    });
     let span = |offsets: &[u32], (p0, p1): (usize, usize)| (offsets[p1] - offsets[p0]) as usize;
     let first_offsets = &list.first_offsets;
     let pairs = &list.pairs;

@@ -9,6 +9,7 @@
 use crate::components::{HydroForce, Pose, Velocity};
 use crate::drag_closure::{DragOptions, GasProperties, ReynoldsConvention, ShapeDrag, incidence_angle, reynolds_number};
 use crate::gas_fields::{GasFields, GasSettings, MomentumExchange};
+use crate::serial_time::on_one_thread;
 use crate::shape::Shape;
 use crate::time::SimulationClock;
 use crate::vans::advance_gas;
@@ -65,11 +66,11 @@ pub fn map_void_fraction(
     if coupling.mode == CouplingMode::OneWay {
         return;
     }
-    let (poses, shapes): (Vec<Pose>, Vec<Shape>) = particles.iter().map(|(p, s)| (*p, *s)).unzip();
+    let (poses, shapes): (Vec<Pose>, Vec<Shape>) = on_one_thread(|| particles.iter().map(|(p, s)| (*p, *s)).unzip());
     let state = state.as_mut();
     let gas = gas.as_mut();
     state.mapper.map_bed(&gas.grid, &poses, &shapes, &mut state.solid);
-    void_fraction(&gas.grid, &state.solid, coupling.void_floor, &mut gas.void_fraction);
+    on_one_thread(|| void_fraction(&gas.grid, &state.solid, coupling.void_floor, &mut gas.void_fraction));
     if gas.last_solve.is_none() {
         // The first mapping is the initial state, not a change over one gas step.
         gas.void_fraction_old.clone_from(&gas.void_fraction);
@@ -158,9 +159,11 @@ impl LocalGas {
 /// particle forces other than drag (`f_explicit` of the gas momentum equation).
 pub fn add_explicit_reaction(gas: &mut GasFields, forces: impl IntoIterator<Item = (usize, DVec3)>) {
     let volume = gas.grid.cell_volume();
-    for (cell, force) in forces {
-        gas.exchange.explicit_force[cell] -= force / volume;
-    }
+    on_one_thread(|| {
+        for (cell, force) in forces {
+            gas.exchange.explicit_force[cell] -= force / volume;
+        }
+    });
 }
 
 /// Drag and pressure-gradient force on every particle; gather the exchange for the next gas step.
@@ -223,14 +226,16 @@ pub fn compute_drag(
     }
     let gas = gas.as_mut();
     let cells = gas.grid.cell_count();
-    let mut exchange = MomentumExchange::zero(cells);
-    if coupling.mode == CouplingMode::TwoWay {
-        let volume = gas.grid.cell_volume();
-        // In particle order, so the sums do not depend on the number of threads.
-        for &(cell, coefficient, velocity) in &shares {
-            exchange.beta[cell] += coefficient / volume;
-            exchange.beta_velocity[cell] += coefficient * velocity / volume;
+    gas.exchange = on_one_thread(|| {
+        let mut exchange = MomentumExchange::zero(cells);
+        if coupling.mode == CouplingMode::TwoWay {
+            let volume = gas.grid.cell_volume();
+            // In particle order, so the sums do not depend on the number of threads.
+            for &(cell, coefficient, velocity) in &shares {
+                exchange.beta[cell] += coefficient / volume;
+                exchange.beta_velocity[cell] += coefficient * velocity / volume;
+            }
         }
-    }
-    gas.exchange = exchange;
+        exchange
+    });
 }

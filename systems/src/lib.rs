@@ -25,6 +25,7 @@ pub mod pressure_poisson;
 pub mod rotational_torque;
 pub mod schedule;
 pub mod segment;
+pub mod serial_time;
 pub mod shape;
 pub mod time;
 pub mod turbulence;

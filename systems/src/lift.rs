@@ -95,14 +95,18 @@ pub fn compute_lift(
     mut gas: ResMut<GasFields>,
 ) {
     let density = settings.density;
-    let per_particle: Vec<(usize, DVec3)> = particles
-        .iter()
-        .collect::<Vec<_>>()
-        .par_iter()
-        .map(|(pose, state, _)| (state.gas.cell, model.force_in(density, pose.axis(), state)))
-        .collect();
-    for ((_, _, mut hydro), (_, force)) in particles.iter_mut().zip(&per_particle) {
-        hydro.lift += *force;
+    let mut per_particle: Vec<(usize, DVec3)> = Vec::new();
+    for (poses, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
+        let chunk: Vec<(usize, DVec3)> = (poses, states, hydro.bypass_change_detection())
+            .into_par_iter()
+            .with_min_len(512)
+            .map(|(pose, state, hydro)| {
+                let force = model.force_in(density, pose.axis(), state);
+                hydro.lift += force;
+                (state.gas.cell, force)
+            })
+            .collect();
+        per_particle.extend(chunk);
     }
     if coupling.mode == CouplingMode::TwoWay {
         add_explicit_reaction(gas.as_mut(), per_particle);

@@ -17,6 +17,7 @@ use crate::domain::{Domain, Wall};
 use crate::lanes::{Lanes, Real, V3};
 use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays, ParticleGeometry};
 use crate::segment::closest_points_of;
+use crate::serial_time::on_one_thread;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -144,7 +145,7 @@ impl NeighbourList {
             .with_min_len(PARTICLE_CHUNK)
             .map(|&p| cell_of[p as usize])
             .collect();
-        let old_offsets = offsets(n, old_pairs.iter().map(|p| p.first));
+        let old_offsets = on_one_thread(|| offsets(n, old_pairs.iter().map(|p| p.first)));
         let states = &arrays.geometry[..];
 
         // A bed of equal particles tests centres against one reach, from the centres alone.
@@ -197,14 +198,16 @@ impl NeighbourList {
                 (pairs, history)
             })
             .collect();
-        self.pairs.clear();
-        self.pair_history.clear();
-        for (pairs, history) in chunks {
-            self.pairs.extend(pairs);
-            self.pair_history.extend(history);
-        }
-        self.first_offsets = offsets(n, self.pairs.iter().map(|p| p.first));
-        self.index_second_roles(n);
+        on_one_thread(|| {
+            self.pairs.clear();
+            self.pair_history.clear();
+            for (pairs, history) in chunks {
+                self.pairs.extend(pairs);
+                self.pair_history.extend(history);
+            }
+            self.first_offsets = offsets(n, self.pairs.iter().map(|p| p.first));
+            self.index_second_roles(n);
+        });
         self.rebuild_walls(states, domain, &old_walls, &old_wall_history);
         self.reference_position = states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.position).collect();
         self.reference_axis = states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.axis).collect();
@@ -213,10 +216,13 @@ impl NeighbourList {
 
     /// The non-zero histories, renumbered so that old index `permutation[k]` becomes `k`, sorted.
     fn renumbered_history(&self, permutation: &[u32]) -> (Vec<ParticlePair>, Vec<ContactHistory>, Vec<WallPair>, Vec<WallHistory>) {
-        let mut inverse = vec![0u32; permutation.len()];
-        for (k, &p) in permutation.iter().enumerate() {
-            inverse[p as usize] = k as u32;
-        }
+        let inverse = on_one_thread(|| {
+            let mut inverse = vec![0u32; permutation.len()];
+            for (k, &p) in permutation.iter().enumerate() {
+                inverse[p as usize] = k as u32;
+            }
+            inverse
+        });
         let mut pairs: Vec<(ParticlePair, ContactHistory)> = self
             .pairs
             .par_iter()
@@ -300,13 +306,15 @@ impl NeighbourList {
                 listed
             })
             .collect();
-        self.wall_pairs.clear();
-        self.wall_history.clear();
-        for (pair, history) in chunks.into_iter().flatten() {
-            self.wall_pairs.push(pair);
-            self.wall_history.push(history);
-        }
-        self.wall_offsets = offsets(states.len(), self.wall_pairs.iter().map(|p| p.particle));
+        on_one_thread(|| {
+            self.wall_pairs.clear();
+            self.wall_history.clear();
+            for (pair, history) in chunks.into_iter().flatten() {
+                self.wall_pairs.push(pair);
+                self.wall_history.push(history);
+            }
+            self.wall_offsets = offsets(states.len(), self.wall_pairs.iter().map(|p| p.particle));
+        });
     }
 }
 
@@ -318,19 +326,22 @@ fn bin(states: &[ParticleGeometry], grid: &CellGrid) -> (Vec<u32>, Vec<u32>, Vec
         .with_min_len(PARTICLE_CHUNK)
         .map(|s| grid.cell_index(s.position))
         .collect();
-    let mut cell_start = vec![0u32; grid.cell_count() + 1];
-    for &c in &cell_of {
-        cell_start[c as usize + 1] += 1;
-    }
-    for c in 0..grid.cell_count() {
-        cell_start[c + 1] += cell_start[c];
-    }
-    let mut fill = cell_start.clone();
-    let mut members = vec![0u32; states.len()];
-    for (i, &c) in cell_of.iter().enumerate() {
-        members[fill[c as usize] as usize] = i as u32;
-        fill[c as usize] += 1;
-    }
+    let (cell_start, members) = on_one_thread(|| {
+        let mut cell_start = vec![0u32; grid.cell_count() + 1];
+        for &c in &cell_of {
+            cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..grid.cell_count() {
+            cell_start[c + 1] += cell_start[c];
+        }
+        let mut fill = cell_start.clone();
+        let mut members = vec![0u32; states.len()];
+        for (i, &c) in cell_of.iter().enumerate() {
+            members[fill[c as usize] as usize] = i as u32;
+            fill[c as usize] += 1;
+        }
+        (cell_start, members)
+    });
     (cell_of, cell_start, members)
 }
 

@@ -171,7 +171,7 @@ impl ParticleArrays {
         reorder(&mut self.load, permutation);
         reorder(&mut self.mass, permutation);
         reorder(&mut self.order, permutation);
-        self.index_ranks();
+        crate::serial_time::on_one_thread(|| self.index_ranks());
     }
 
     /// Set the order to the identity (query order), e.g. after the particle count changed.

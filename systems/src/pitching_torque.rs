@@ -89,13 +89,10 @@ pub fn compute_pitching_torque(
     model: Res<TorqueModel>,
 ) {
     let density = settings.density;
-    let torques: Vec<DVec3> = particles
-        .iter()
-        .collect::<Vec<_>>()
-        .par_iter()
-        .map(|(pose, state, _)| model.torque_in(density, pose.axis(), state))
-        .collect();
-    for ((_, _, mut hydro), torque) in particles.iter_mut().zip(&torques) {
-        hydro.torque += *torque;
+    for (poses, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
+        (poses, states, hydro.bypass_change_detection())
+            .into_par_iter()
+            .with_min_len(512)
+            .for_each(|(pose, state, hydro)| hydro.torque += model.torque_in(density, pose.axis(), state));
     }
 }

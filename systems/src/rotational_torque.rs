@@ -100,17 +100,14 @@ pub fn compute_rotational_torque(
 ) {
     let properties = settings.properties();
     let fields = &*gas;
-    let torques: Vec<DVec3> = particles
-        .iter()
-        .collect::<Vec<_>>()
-        .par_iter()
-        .map(|(velocity, shape, state, _)| {
-            let rotation = relative_rotation(velocity.angular, fields.cell_vorticity(state.gas.cell));
-            model.torque(shape, &properties, rotation)
-        })
-        .collect();
-    for ((_, _, _, mut hydro), torque) in particles.iter_mut().zip(&torques) {
-        hydro.torque += *torque;
+    for (velocities, shapes, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
+        (velocities, shapes, states, hydro.bypass_change_detection())
+            .into_par_iter()
+            .with_min_len(512)
+            .for_each(|(velocity, shape, state, hydro)| {
+                let rotation = relative_rotation(velocity.angular, fields.cell_vorticity(state.gas.cell));
+                hydro.torque += model.torque(shape, &properties, rotation);
+            });
     }
 }
 

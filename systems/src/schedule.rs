@@ -102,28 +102,45 @@ impl Default for StepBuilder {
     }
 }
 
-/// Wall time spent in each phase, accumulated over the steps run with timings on.
+/// Wall time spent in each phase, accumulated over the steps run with timings on, and the part
+/// of it spent in sections that run on one thread ([`serial_time`](crate::serial_time)).
 #[derive(Resource, Debug, Default)]
 pub struct PhaseTimings {
     last: Option<std::time::Instant>,
     /// Seconds per phase, in [`Phase::ORDER`] order.
     pub seconds: [f64; Phase::ORDER.len()],
+    /// Seconds per phase in sections that run on one thread.
+    pub serial_seconds: [f64; Phase::ORDER.len()],
+    /// Seconds between the last phase of a step and the first of the next (outside the step).
+    pub between_steps: f64,
 }
 
 impl PhaseTimings {
-    /// Charge the time since the previous lap to `phase`.
+    /// Charge the time since the previous lap to `phase`, and the one-thread sections since then.
     fn lap(&mut self, phase: Phase) {
         let now = std::time::Instant::now();
+        let serial = crate::serial_time::take();
+        crate::serial_time::start();
         if let (Some(last), Some(k)) = (self.last, Phase::ORDER.iter().position(|p| *p == phase)) {
             self.seconds[k] += (now - last).as_secs_f64();
+            self.serial_seconds[k] += serial;
+        }
+        self.last = Some(now);
+    }
+
+    /// Charge the time since the previous lap to what lies between two steps.
+    fn mark_step_start(&mut self) {
+        let now = std::time::Instant::now();
+        crate::serial_time::take();
+        if let Some(last) = self.last {
+            self.between_steps += (now - last).as_secs_f64();
         }
         self.last = Some(now);
     }
 
     /// Forget the start mark (call before timing a new batch of steps).
     pub fn restart(&mut self) {
-        self.last = None;
-        self.seconds = [0.0; Phase::ORDER.len()];
+        *self = Self::default();
     }
 }
 
@@ -190,6 +207,9 @@ impl StepBuilder {
             schedule.configure_sets(pair[0].before(pair[1]));
         }
         let mut catalog = SystemCatalog::default();
+        if self.timed {
+            schedule.add_systems((|mut t: ResMut<PhaseTimings>| t.mark_step_start()).before(Phase::ORDER[0]));
+        }
         for (phase, systems) in self.phases {
             // Slot usize::MAX follows every system of the phase (the timing lap goes there).
             schedule.configure_sets(PhaseSlot(phase, usize::MAX).in_set(phase));

@@ -24,7 +24,9 @@
 
 use crate::fluid_grid::FluidGrid;
 use crate::gas_fields::{GasFields, GasSettings};
+use crate::multigrid::PARALLEL_CELLS;
 use crate::pressure_poisson::{FaceCoefficients, SolveReport, solve};
+use crate::serial_time::on_one_thread;
 use crate::turbulence::TurbulenceFields;
 use rayon::prelude::*;
 
@@ -208,7 +210,7 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
     let dt = settings.time_step;
 
     // Predictor.
-    let mut predicted: [Vec<f64>; 3] = [fields.u.clone(), fields.v.clone(), fields.w.clone()];
+    let mut predicted: [Vec<f64>; 3] = on_one_thread(|| [fields.u.clone(), fields.v.clone(), fields.w.clone()]);
     for (a, out) in predicted.iter_mut().enumerate() {
         let snapshot = &*fields;
         out.par_iter_mut().enumerate().for_each(|(f, value)| {
@@ -261,14 +263,22 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
         })
         .collect();
     let mut correction = vec![0.0; g.cell_count()];
-    let report = solve(
-        &g,
-        &c,
-        &rhs,
-        &mut correction,
-        settings.pressure_tolerance,
-        settings.pressure_max_iterations,
-    );
+    let mut pressure_solve = || {
+        solve(
+            &g,
+            &c,
+            &rhs,
+            &mut correction,
+            settings.pressure_tolerance,
+            settings.pressure_max_iterations,
+        )
+    };
+    // Below `PARALLEL_CELLS` the whole solve runs on this thread.
+    let report = if g.cell_count() < PARALLEL_CELLS {
+        on_one_thread(pressure_solve)
+    } else {
+        pressure_solve()
+    };
 
     // Correct the velocities: u = u* − a ∇δp on every free face (a = c h² / ε).
     for (a, out) in predicted.iter_mut().enumerate() {
@@ -296,8 +306,10 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
     fields.u = u;
     fields.v = v;
     fields.w = w;
-    fields.pressure.iter_mut().zip(&correction).for_each(|(p, d)| *p += d);
-    fields.void_fraction_old.clone_from(&fields.void_fraction);
+    on_one_thread(|| {
+        fields.pressure.iter_mut().zip(&correction).for_each(|(p, d)| *p += d);
+        fields.void_fraction_old.clone_from(&fields.void_fraction);
+    });
     fields.last_solve = Some(report);
     report
 }

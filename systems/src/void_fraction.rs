@@ -441,28 +441,30 @@ impl SolidVolumeMapper {
     /// The total over all cells equals the particles' total volume to rounding.
     pub fn map_bed(&mut self, grid: &FluidGrid, poses: &[Pose], shapes: &[Shape], solid: &mut Vec<f64>) {
         assert_eq!(poses.len(), shapes.len(), "one shape per pose");
-        self.kinds.clear();
-        let mut previous: Option<(Shape, u32)> = None;
-        for &shape in shapes {
-            let kind = match previous {
-                Some((s, kind)) if s == shape => kind,
-                _ => {
-                    let key = (shape.radius.to_bits(), shape.shaft.to_bits());
-                    let kind = match self.index.get(&key) {
-                        Some(&kind) => kind,
-                        None => {
-                            self.mappings.push(ShapeMapping::new(self.method, shape));
-                            let kind = (self.mappings.len() - 1) as u32;
-                            self.index.insert(key, kind);
-                            kind
-                        }
-                    };
-                    previous = Some((shape, kind));
-                    kind
-                }
-            };
-            self.kinds.push(kind);
-        }
+        crate::serial_time::on_one_thread(|| {
+            self.kinds.clear();
+            let mut previous: Option<(Shape, u32)> = None;
+            for &shape in shapes {
+                let kind = match previous {
+                    Some((s, kind)) if s == shape => kind,
+                    _ => {
+                        let key = (shape.radius.to_bits(), shape.shaft.to_bits());
+                        let kind = match self.index.get(&key) {
+                            Some(&kind) => kind,
+                            None => {
+                                self.mappings.push(ShapeMapping::new(self.method, shape));
+                                let kind = (self.mappings.len() - 1) as u32;
+                                self.index.insert(key, kind);
+                                kind
+                            }
+                        };
+                        previous = Some((shape, kind));
+                        kind
+                    }
+                };
+                self.kinds.push(kind);
+            }
+        });
         let chunks = poses.len().div_ceil(CHUNK);
         if self.buffers.len() < chunks {
             self.buffers.resize_with(chunks, Vec::new);
@@ -476,13 +478,15 @@ impl SolidVolumeMapper {
                 buffer.clear();
                 map_chunk(mappings, grid, poses, kinds, buffer);
             });
-        solid.clear();
-        solid.resize(grid.cell_count(), 0.0);
-        for buffer in &self.buffers[..chunks] {
-            for share in buffer {
-                solid[share.cell] += share.volume;
+        crate::serial_time::on_one_thread(|| {
+            solid.clear();
+            solid.resize(grid.cell_count(), 0.0);
+            for buffer in &self.buffers[..chunks] {
+                for share in buffer {
+                    solid[share.cell] += share.volume;
+                }
             }
-        }
+        });
     }
 }
 
