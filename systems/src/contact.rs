@@ -379,7 +379,11 @@ fn first_pass_chunk<const N: usize>(
         let a = PairSide::gather(geometry, motion, pair.map(|p| p.first as usize));
         let b = PairSide::gather(geometry, motion, pair.map(|p| p.second as usize));
         let (touch, lambda, separation) = closest_contact(&a, &b);
-        for (l, &k) in local.iter().enumerate().take(filled) {
+        // Lanes by constant index (the loop unrolls), the empty ones of a last block skipped.
+        for (l, &k) in local.iter().enumerate() {
+            if l >= filled {
+                continue;
+            }
             let t = touch.lane(l);
             // Written in place and counted only when it touches: no branch to foresee. The
             // history goes with it; every pair's is cleared, and the touching ones get theirs
@@ -427,8 +431,11 @@ fn first_pass_chunk<const N: usize>(
         };
         let closest = (Lanes(entry.map(|e| e.lambda)), V3::gather(entry.map(|e| e.separation)));
         let r = touching_pair(&law, &a, &b, closest, history, dt);
-        for l in 0..filled {
-            let k = entry[l].local;
+        for (l, e) in entry.iter().enumerate() {
+            if l >= filled {
+                continue;
+            }
+            let k = e.local;
             let out = &mut loads[pair[l].first as usize - p0];
             out.contact_force += r.force.lane(l);
             out.contact_torque += r.torque_first.lane(l);

@@ -79,7 +79,11 @@ impl Chunk<'_> {
             kick(&mut b);
             let axis = axis_of_quat(b.orientation);
             let angular_velocity = angular_velocity_of(b.orientation, b.angular_momentum, b.inverse_inertia);
-            for (l, &k) in index.iter().enumerate().take(filled) {
+            // Lanes by constant index (the loop unrolls), the empty ones of a last block skipped.
+            for (l, &k) in index.iter().enumerate() {
+                if l >= filled {
+                    continue;
+                }
                 if full_step {
                     self.geometry[k].position = b.position.lane(l);
                     self.geometry[k].axis = axis.lane(l);

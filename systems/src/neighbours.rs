@@ -451,9 +451,11 @@ impl Search<'_> {
                 let (radius_j, half_j) = (Lanes(g.map(|g| g.radius)), Lanes(g.map(|g| g.half_shaft)));
                 let centre_range = radius_i + radius_j + skin + half_i + half_j;
                 let within = Lanes::lt((ri - rj).length_squared(), centre_range * centre_range);
-                for (l, &j) in j.iter().enumerate().take(filled) {
-                    near[count] = j as u32;
-                    count += within.lane(l) as usize;
+                for (l, &j) in j.iter().enumerate() {
+                    if l < filled {
+                        near[count] = j as u32;
+                        count += within.lane(l) as usize;
+                    }
                 }
                 start += filled;
             }
@@ -471,9 +473,11 @@ impl Search<'_> {
             let contact_range = radius_i + radius_j + skin;
             let (_, _, separation) = closest_points_of(ri, ui, half_i, rj, uj, half_j);
             let within = Lanes::lt(separation.length_squared(), contact_range * contact_range);
-            for (l, &j) in j.iter().enumerate().take(filled) {
-                out[found] = j as u32;
-                found += within.lane(l) as usize;
+            for (l, &j) in j.iter().enumerate() {
+                if l < filled {
+                    out[found] = j as u32;
+                    found += within.lane(l) as usize;
+                }
             }
             start += filled;
         }
