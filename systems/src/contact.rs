@@ -30,8 +30,9 @@ pub struct ContactLaws {
 }
 
 /// What a particle pair leaves for its second particle, and its overlap: zero for a pair that
-/// does not touch.
+/// does not touch. One cache line each: the second pass reads them out of order.
 #[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
 pub struct SecondShare {
     /// Force on the first particle; the second feels `−force`.
     pub force: DVec3,
