@@ -62,6 +62,7 @@
 //! number of threads.
 
 use crate::pressure_poisson::FaceCoefficients;
+use crate::serial_time::on_one_thread;
 use rayon::prelude::*;
 
 /// Levels of at most this many cells are not coarsened further but solved exactly (dense Cholesky).
@@ -73,37 +74,44 @@ pub const SWEEPS: usize = 2;
 /// Scaling `ω` of the coarse-grid correction (over-correction of piecewise-constant aggregation).
 pub const CORRECTION: f64 = 1.9;
 
-/// Cells per rayon task in the row-parallel kernels.
+/// Cells per rayon task in the row-parallel kernels, at most: a level is split over the pool's
+/// threads in tasks of about `cells / threads`, or this many where that is more.
 const CELLS_PER_TASK: usize = 4096;
 
 /// Levels (and vectors) of fewer cells run on the calling thread: there the cost of handing work
-/// to the pool exceeds the work. Either way each value comes from the same expression.
-pub(crate) const PARALLEL_CELLS: usize = 16 * CELLS_PER_TASK;
+/// to the pool exceeds the work (the paper's 10 × 10 × 66 fine level is above, its coarse levels
+/// below). Either way each value comes from the same expression.
+pub(crate) const PARALLEL_CELLS: usize = 4096;
 
-/// Run `kernel(row, out_row, scratch)` on every row of `width` values of `out`, with a scratch
-/// vector of `scratch_len` values per task: in parallel tasks of about [`CELLS_PER_TASK`] cells on
-/// large levels, in order on the calling thread on small ones.
-fn for_rows<F>(out: &mut [f64], width: usize, scratch_len: usize, kernel: F)
+/// Rows of `width` values per parallel task for a level of `rows` rows: an even share of the
+/// pool's threads, capped at [`CELLS_PER_TASK`] cells.
+fn rows_per_task(rows: usize, width: usize) -> usize {
+    rows.div_ceil(rayon::current_num_threads()).min(CELLS_PER_TASK / width).max(1)
+}
+
+/// Run `kernel(row, out_row)` on every row of `width` values of `out`: in parallel tasks of
+/// [`rows_per_task`] rows on large levels, in order on the calling thread on small ones.
+fn for_rows<F>(out: &mut [f64], width: usize, kernel: F)
 where
-    F: Fn(usize, &mut [f64], &mut [f64]) + Sync,
+    F: Fn(usize, &mut [f64]) + Sync,
 {
     if out.len() < PARALLEL_CELLS {
-        let mut scratch = vec![0.0; scratch_len];
-        out.chunks_mut(width).enumerate().for_each(|(row, o)| kernel(row, o, &mut scratch));
+        on_one_thread(|| out.chunks_mut(width).enumerate().for_each(|(row, o)| kernel(row, o)));
     } else {
+        let rows = rows_per_task(out.len() / width, width);
         out.par_chunks_mut(width)
             .enumerate()
-            .with_min_len((CELLS_PER_TASK / width).max(1))
-            .for_each_init(|| vec![0.0; scratch_len], |scratch, (row, o)| kernel(row, o, scratch));
+            .with_min_len(rows)
+            .for_each(|(row, o)| kernel(row, o));
     }
 }
 
 /// `values[f] = value(f)` for `f < len`, in parallel on large levels.
 fn collect(len: usize, value: impl Fn(usize) -> f64 + Sync + Send) -> Vec<f64> {
     if len < PARALLEL_CELLS {
-        (0..len).map(value).collect()
+        on_one_thread(|| (0..len).map(value).collect())
     } else {
-        (0..len).into_par_iter().map(value).collect()
+        (0..len).into_par_iter().with_min_len(rows_per_task(len, 1)).map(value).collect()
     }
 }
 
@@ -131,23 +139,22 @@ impl RowFaces<'_> {
         }
     }
 
-    /// `out_i = Σ c_f x_j` over the interior faces of each cell `i` of the row (missing neighbour
-    /// rows are zero rows).
+    /// `Σ c_f x_j` over the interior faces of cell `i` of the row (a missing neighbour row is a
+    /// zero row): the four neighbours across rows, then the one before and the one after in the row.
     #[inline(always)]
-    fn neighbour_sums(&self, around: &RowValues, out: &mut [f64]) {
-        let faces = self.south.iter().zip(self.north).zip(self.bottom.iter().zip(self.top));
-        let values = around.south.iter().zip(around.north).zip(around.bottom.iter().zip(around.top));
-        for (o, (((s, n), (b, t)), ((xs, xn), (xb, xt)))) in out.iter_mut().zip(faces.zip(values)) {
-            *o = s * xs + n * xn + b * xb + t * xt;
+    fn neighbour_sum(&self, around: &RowValues, i: usize) -> f64 {
+        let nx = around.centre.len();
+        let mut sum = self.south[i] * around.south[i]
+            + self.north[i] * around.north[i]
+            + self.bottom[i] * around.bottom[i]
+            + self.top[i] * around.top[i];
+        if i > 0 {
+            sum += self.x[i] * around.centre[i - 1];
         }
-        let nx = out.len();
-        let interior = &self.x[1..nx];
-        for ((o, c), x) in out[1..].iter_mut().zip(interior).zip(&around.centre[..nx - 1]) {
-            *o += c * x;
+        if i + 1 < nx {
+            sum += self.x[i + 1] * around.centre[i + 1];
         }
-        for ((o, c), x) in out[..nx - 1].iter_mut().zip(interior).zip(&around.centre[1..]) {
-            *o += c * x;
-        }
+        sum
     }
 }
 
@@ -161,27 +168,48 @@ struct RowValues<'a> {
     top: &'a [f64],
 }
 
-/// The seven-point operator of one level: cell counts and face coefficients.
+/// The faces of grid row `row` of a level of `dims` cells with coefficients `c`.
+fn row_faces(dims: [usize; 3], c: &FaceCoefficients, row: usize) -> RowFaces<'_> {
+    let [nx, ny, nz] = dims;
+    let k = row / ny;
+    let fy = nx * (row + k);
+    let fz = nx * row;
+    RowFaces {
+        x: &c.x[(nx + 1) * row..(nx + 1) * (row + 1)],
+        south: &c.y[fy..fy + nx],
+        north: &c.y[fy + nx..fy + 2 * nx],
+        bottom: &c.z[fz..fz + nx],
+        top: &c.z[fz + nx * ny..fz + nx * ny + nx],
+        top_weight: if k + 1 == nz { 2.0 } else { 1.0 },
+    }
+}
+
+/// The diagonals `d_i` of every cell of a level of `dims` cells with coefficients `c`.
+fn diagonals(dims: [usize; 3], c: &FaceCoefficients) -> Vec<f64> {
+    let mut d = vec![0.0; dims.iter().product()];
+    for_rows(&mut d, dims[0], |row, out| row_faces(dims, c, row).diagonals(out));
+    d
+}
+
+/// The seven-point operator of one level: cell counts, face coefficients and the diagonals
+/// (worked out once per level, as every sweep needs them).
 #[derive(Clone, Copy)]
 struct Stencil<'a> {
     dims: [usize; 3],
     c: &'a FaceCoefficients,
+    /// `d_i` of every cell, from [`diagonals`].
+    d: &'a [f64],
 }
 
 impl<'a> Stencil<'a> {
     fn faces(&self, row: usize) -> RowFaces<'a> {
-        let [nx, ny, nz] = self.dims;
-        let k = row / ny;
-        let fy = nx * (row + k);
-        let fz = nx * row;
-        RowFaces {
-            x: &self.c.x[(nx + 1) * row..(nx + 1) * (row + 1)],
-            south: &self.c.y[fy..fy + nx],
-            north: &self.c.y[fy + nx..fy + 2 * nx],
-            bottom: &self.c.z[fz..fz + nx],
-            top: &self.c.z[fz + nx * ny..fz + nx * ny + nx],
-            top_weight: if k + 1 == nz { 2.0 } else { 1.0 },
-        }
+        row_faces(self.dims, self.c, row)
+    }
+
+    /// The diagonals of grid row `row`.
+    fn row_diagonals(&self, row: usize) -> &'a [f64] {
+        let nx = self.dims[0];
+        &self.d[nx * row..nx * (row + 1)]
     }
 
     fn values<'v>(&self, x: &'v [f64], zeros: &'v [f64], row: usize) -> RowValues<'v> {
@@ -201,30 +229,29 @@ impl<'a> Stencil<'a> {
     fn apply(&self, x: &[f64], y: &mut [f64]) {
         let nx = self.dims[0];
         let zeros = vec![0.0; nx];
-        for_rows(y, nx, nx, |row, out, d| {
+        for_rows(y, nx, |row, out| {
             let (faces, around) = (self.faces(row), self.values(x, &zeros, row));
-            faces.diagonals(d);
-            faces.neighbour_sums(&around, out);
-            for ((o, d), x) in out.iter_mut().zip(&*d).zip(around.centre) {
-                *o = d * x - *o;
+            let d = self.row_diagonals(row);
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = d[i] * around.centre[i] - faces.neighbour_sum(&around, i);
             }
         });
     }
 
     /// One half-sweep of red–black Gauss–Seidel on the cells of `colour` (0 red, 1 black):
     /// `to_i = (b_i + Σ c_f from_j) / d_i` there, `to_i = from_i` on the other colour. A cell of
-    /// one colour only has neighbours of the other, so the half-sweep is order-free.
+    /// one colour only has neighbours of the other, so the half-sweep is order-free; the
+    /// neighbour sums are formed for the cells of `colour` alone.
     fn half_sweep(&self, b: &[f64], from: &[f64], to: &mut [f64], colour: usize) {
         let [nx, ny, _] = self.dims;
         let zeros = vec![0.0; nx];
-        for_rows(to, nx, nx, |row, out, d| {
+        for_rows(to, nx, |row, out| {
             let (faces, around) = (self.faces(row), self.values(from, &zeros, row));
-            faces.diagonals(d);
-            faces.neighbour_sums(&around, out);
+            out.copy_from_slice(around.centre);
             let first = (colour + row % ny + row / ny) % 2;
-            let rhs = &b[nx * row..nx * (row + 1)];
-            for (i, ((o, d), (b, x))) in out.iter_mut().zip(&*d).zip(rhs.iter().zip(around.centre)).enumerate() {
-                *o = if i % 2 == first { relax(*d, b + *o) } else { *x };
+            let (rhs, d) = (&b[nx * row..nx * (row + 1)], self.row_diagonals(row));
+            for i in (first..nx).step_by(2) {
+                out[i] = relax(d[i], rhs[i] + faces.neighbour_sum(&around, i));
             }
         });
     }
@@ -232,11 +259,10 @@ impl<'a> Stencil<'a> {
     /// The first red half-sweep from `x = 0`: `to_i = b_i / d_i` on red cells, 0 on black ones.
     fn half_sweep_from_zero(&self, b: &[f64], to: &mut [f64]) {
         let [nx, ny, _] = self.dims;
-        for_rows(to, nx, nx, |row, out, d| {
-            self.faces(row).diagonals(d);
+        for_rows(to, nx, |row, out| {
             let first = (row % ny + row / ny) % 2;
             let rhs = &b[nx * row..nx * (row + 1)];
-            for (i, ((o, d), b)) in out.iter_mut().zip(&*d).zip(rhs).enumerate() {
+            for (i, ((o, d), b)) in out.iter_mut().zip(self.row_diagonals(row)).zip(rhs).enumerate() {
                 *o = if i % 2 == first { relax(*d, *b) } else { 0.0 };
             }
         });
@@ -248,19 +274,17 @@ impl<'a> Stencil<'a> {
         let [nx, ny, nz] = self.dims;
         let [cnx, cny, _] = coarse_dims;
         let zeros = vec![0.0; nx];
-        for_rows(coarse, cnx, 2 * nx, |coarse_row, out, scratch| {
-            let (d, sums) = scratch.split_at_mut(nx);
+        for_rows(coarse, cnx, |coarse_row, out| {
             out.fill(0.0);
             let (cj, ck) = (coarse_row % cny, coarse_row / cny);
             for k in aggregate(ck, nz) {
                 for j in aggregate(cj, ny) {
                     let row = j + ny * k;
                     let (faces, around) = (self.faces(row), self.values(x, &zeros, row));
-                    faces.diagonals(d);
-                    faces.neighbour_sums(&around, sums);
                     let rhs = &b[nx * row..nx * (row + 1)];
-                    for (i, ((b, d), (x, s))) in rhs.iter().zip(&*d).zip(around.centre.iter().zip(&*sums)).enumerate() {
-                        out[i / 2] += b - (d * x - s);
+                    let d = self.row_diagonals(row);
+                    for (i, (b, (d, x))) in rhs.iter().zip(d.iter().zip(around.centre)).enumerate() {
+                        out[i / 2] += b - (d * x - faces.neighbour_sum(&around, i));
                     }
                 }
             }
@@ -271,7 +295,7 @@ impl<'a> Stencil<'a> {
     fn prolong_add(&self, coarse_dims: [usize; 3], coarse: &[f64], x: &mut [f64]) {
         let [nx, ny, _] = self.dims;
         let [cnx, cny, _] = coarse_dims;
-        for_rows(x, nx, 0, |row, out, _| {
+        for_rows(x, nx, |row, out| {
             let coarse_row = (row % ny) / 2 + cny * ((row / ny) / 2);
             let from = &coarse[cnx * coarse_row..cnx * (coarse_row + 1)];
             for (pair, c) in out.chunks_mut(2).zip(from) {
@@ -341,7 +365,8 @@ fn relax(diagonal: f64, rhs: f64) -> f64 {
 
 /// `y = A x` on `dims` cells with coefficients `c`.
 pub(crate) fn apply(dims: [usize; 3], c: &FaceCoefficients, x: &[f64], y: &mut [f64]) {
-    Stencil { dims, c }.apply(x, y);
+    let d = diagonals(dims, c);
+    Stencil { dims, c, d: &d }.apply(x, y);
 }
 
 /// Dense Cholesky factor `A = L Lᵀ` of the coarsest operator.
@@ -359,12 +384,10 @@ impl DenseCholesky {
         let [nx, ny, nz] = stencil.dims;
         let n = nx * ny * nz;
         let mut a = vec![0.0; n * n];
-        let mut diagonals = vec![0.0; nx];
         for row in 0..ny * nz {
             let faces = stencil.faces(row);
-            faces.diagonals(&mut diagonals);
             let (j, k) = (row % ny, row / ny);
-            for (i, diagonal) in diagonals.iter().enumerate() {
+            for (i, diagonal) in stencil.row_diagonals(row).iter().enumerate() {
                 let cell = i + nx * row;
                 a[cell * n + cell] = *diagonal;
                 let mut couple = |other: usize, coefficient: f64| {
@@ -445,12 +468,33 @@ impl Work {
     }
 }
 
-/// The multigrid hierarchy of one operator: the fine coefficients (borrowed), the Galerkin
-/// coarse levels, the Cholesky factor of the coarsest and the work vectors of one V-cycle.
+/// One coarse level: cell counts, Galerkin coefficients and their diagonals.
+struct CoarseLevel {
+    dims: [usize; 3],
+    c: FaceCoefficients,
+    d: Vec<f64>,
+}
+
+impl CoarseLevel {
+    fn stencil(&self) -> Stencil<'_> {
+        Stencil {
+            dims: self.dims,
+            c: &self.c,
+            d: &self.d,
+        }
+    }
+}
+
+/// The multigrid hierarchy of one operator: the fine coefficients (borrowed) and diagonals, the
+/// Galerkin coarse levels, the Cholesky factor of the coarsest and the work vectors of one
+/// V-cycle.
 pub struct Multigrid<'a> {
-    fine: Stencil<'a>,
-    /// Levels 1, 2, … as (cell counts, coefficients); the last one is the coarsest.
-    coarse: Vec<([usize; 3], FaceCoefficients)>,
+    dims: [usize; 3],
+    c: &'a FaceCoefficients,
+    /// Diagonals of the fine level.
+    d: Vec<f64>,
+    /// Levels 1, 2, …; the last one is the coarsest.
+    coarse: Vec<CoarseLevel>,
     coarsest: DenseCholesky,
     /// Scratch of the fine level.
     fine_scratch: Vec<f64>,
@@ -461,24 +505,32 @@ pub struct Multigrid<'a> {
 impl<'a> Multigrid<'a> {
     /// Build the hierarchy of `A = −∇·(c ∇)` on `dims` cells.
     pub fn new(dims: [usize; 3], c: &'a FaceCoefficients) -> Self {
-        let fine = Stencil { dims, c };
-        let mut coarse: Vec<([usize; 3], FaceCoefficients)> = Vec::new();
+        let d = diagonals(dims, c);
+        let mut coarse: Vec<CoarseLevel> = Vec::new();
         loop {
-            let last = coarse.last().map_or(fine, |(dims, c)| Stencil { dims: *dims, c });
+            let last = coarse.last().map_or(Stencil { dims, c, d: &d }, CoarseLevel::stencil);
             let cells = last.dims.iter().product::<usize>();
             if cells <= COARSEST_CELLS || cells == 1 {
                 break;
             }
-            let next = (last.coarse_dims(), last.galerkin());
-            coarse.push(next);
+            let (coarse_dims, coarse_c) = (last.coarse_dims(), last.galerkin());
+            let coarse_d = diagonals(coarse_dims, &coarse_c);
+            coarse.push(CoarseLevel {
+                dims: coarse_dims,
+                c: coarse_c,
+                d: coarse_d,
+            });
         }
-        let coarsest = DenseCholesky::new(coarse.last().map_or(fine, |(dims, c)| Stencil { dims: *dims, c }));
-        let work = coarse.iter().map(|(dims, _)| Work::new(dims.iter().product())).collect();
+        let last = coarse.last().map_or(Stencil { dims, c, d: &d }, CoarseLevel::stencil);
+        let coarsest = on_one_thread(|| DenseCholesky::new(last));
+        let work = coarse.iter().map(|level| Work::new(level.dims.iter().product())).collect();
         Self {
-            fine,
+            dims,
+            c,
+            fine_scratch: vec![0.0; d.len()],
+            d,
             coarse,
             coarsest,
-            fine_scratch: vec![0.0; dims.iter().product()],
             work,
         }
     }
@@ -488,18 +540,32 @@ impl<'a> Multigrid<'a> {
         self.coarse.len() + 1
     }
 
+    /// `y = A x` on the fine level.
+    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+        self.fine().apply(x, y);
+    }
+
+    fn fine(&self) -> Stencil<'_> {
+        Stencil {
+            dims: self.dims,
+            c: self.c,
+            d: &self.d,
+        }
+    }
+
     /// `z = B r`: one V-cycle on `A z = r` from `z = 0`.
     pub fn precondition(&mut self, r: &[f64], z: &mut [f64]) {
         let Self {
-            fine,
+            dims,
+            c,
+            d,
             coarse,
             coarsest,
             fine_scratch,
             work,
         } = self;
-        let stencils: Vec<Stencil> = std::iter::once(*fine)
-            .chain(coarse.iter().map(|(dims, c)| Stencil { dims: *dims, c }))
-            .collect();
+        let fine = Stencil { dims: *dims, c, d };
+        let stencils: Vec<Stencil> = std::iter::once(fine).chain(coarse.iter().map(CoarseLevel::stencil)).collect();
         cycle(&stencils, coarsest, r, z, fine_scratch, work);
     }
 }
@@ -508,7 +574,7 @@ impl<'a> Multigrid<'a> {
 /// `stencils[1..]`.
 fn cycle(stencils: &[Stencil], coarsest: &DenseCholesky, b: &[f64], x: &mut [f64], scratch: &mut [f64], coarser: &mut [Work]) {
     let Some((level, rest)) = coarser.split_first_mut() else {
-        coarsest.solve(b, x);
+        on_one_thread(|| coarsest.solve(b, x));
         return;
     };
     let stencil = stencils[0];
@@ -563,11 +629,14 @@ mod tests {
     fn coarse_operator_is_galerkin_product() {
         let dims = [5, 4, 7];
         let c = coefficients(dims);
-        let fine = Stencil { dims, c: &c };
+        let d = diagonals(dims, &c);
+        let fine = Stencil { dims, c: &c, d: &d };
         let coarse_c = fine.galerkin();
+        let coarse_d = diagonals(fine.coarse_dims(), &coarse_c);
         let coarse = Stencil {
             dims: fine.coarse_dims(),
             c: &coarse_c,
+            d: &coarse_d,
         };
         assert_eq!(coarse.dims, [3, 2, 4]);
         let n = 5 * 4 * 7;

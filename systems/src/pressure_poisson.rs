@@ -13,6 +13,7 @@
 
 use crate::fluid_grid::FluidGrid;
 use crate::multigrid::{self, Multigrid, PARALLEL_CELLS};
+use crate::serial_time::on_one_thread;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -45,18 +46,22 @@ pub struct SolveReport {
 /// `Σ a_i b_i`, summed per chunk of [`CHUNK`] cells and then over the chunks in order.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let chunk = |(x, y): (&[f64], &[f64])| -> f64 { x.iter().zip(y).map(|(p, q)| p * q).sum() };
-    let partial: Vec<f64> = if a.len() < PARALLEL_CELLS {
-        a.chunks(CHUNK).zip(b.chunks(CHUNK)).map(chunk).collect()
+    if a.len() < PARALLEL_CELLS {
+        on_one_thread(|| a.chunks(CHUNK).zip(b.chunks(CHUNK)).map(chunk).collect::<Vec<f64>>().iter().sum())
     } else {
-        a.par_chunks(CHUNK).zip(b.par_chunks(CHUNK)).map(chunk).collect()
-    };
-    partial.iter().sum()
+        a.par_chunks(CHUNK)
+            .zip(b.par_chunks(CHUNK))
+            .map(chunk)
+            .collect::<Vec<f64>>()
+            .iter()
+            .sum()
+    }
 }
 
 /// `kernel(a_chunk, b_chunk)` over matching chunks of `a` and `b`, in parallel on large grids.
 fn zip_chunks(a: &mut [f64], b: &[f64], kernel: impl Fn(&mut [f64], &[f64]) + Sync) {
     if a.len() < PARALLEL_CELLS {
-        a.chunks_mut(CHUNK).zip(b.chunks(CHUNK)).for_each(|(a, b)| kernel(a, b));
+        on_one_thread(|| a.chunks_mut(CHUNK).zip(b.chunks(CHUNK)).for_each(|(a, b)| kernel(a, b)));
     } else {
         a.par_chunks_mut(CHUNK).zip(b.par_chunks(CHUNK)).for_each(|(a, b)| kernel(a, b));
     }
@@ -74,11 +79,13 @@ fn update(x: &mut [f64], r: &mut [f64], p: &[f64], q: &[f64], alpha: f64) -> f64
         sum
     };
     let partial: Vec<f64> = if x.len() < PARALLEL_CELLS {
-        x.chunks_mut(CHUNK)
-            .zip(r.chunks_mut(CHUNK))
-            .zip(p.chunks(CHUNK).zip(q.chunks(CHUNK)))
-            .map(|((x, r), (p, q))| chunk(x, r, p, q))
-            .collect()
+        on_one_thread(|| {
+            x.chunks_mut(CHUNK)
+                .zip(r.chunks_mut(CHUNK))
+                .zip(p.chunks(CHUNK).zip(q.chunks(CHUNK)))
+                .map(|((x, r), (p, q))| chunk(x, r, p, q))
+                .collect()
+        })
     } else {
         x.par_chunks_mut(CHUNK)
             .zip(r.par_chunks_mut(CHUNK))
@@ -107,8 +114,9 @@ pub fn solve(grid: &FluidGrid, c: &FaceCoefficients, b: &[f64], x: &mut [f64], t
             converged: true,
         };
     }
+    let mut preconditioner = Multigrid::new(grid.dims, c);
     let mut r = vec![0.0; n];
-    apply(grid, c, x, &mut r);
+    preconditioner.apply(x, &mut r);
     zip_chunks(&mut r, b, |r, b| r.iter_mut().zip(b).for_each(|(r, b)| *r = b - *r));
     let mut residual = dot(&r, &r).sqrt() / b_norm;
     if residual <= tolerance {
@@ -118,14 +126,13 @@ pub fn solve(grid: &FluidGrid, c: &FaceCoefficients, b: &[f64], x: &mut [f64], t
             converged: true,
         };
     }
-    let mut preconditioner = Multigrid::new(grid.dims, c);
     let mut z = vec![0.0; n];
     preconditioner.precondition(&r, &mut z);
     let mut p = z.clone();
     let mut q = vec![0.0; n];
     let mut rz = dot(&r, &z);
     for iteration in 1..=max_iterations {
-        apply(grid, c, &p, &mut q);
+        preconditioner.apply(&p, &mut q);
         let alpha = rz / dot(&p, &q);
         residual = update(x, &mut r, &p, &q, alpha).sqrt() / b_norm;
         if residual <= tolerance {

@@ -24,7 +24,6 @@
 
 use crate::fluid_grid::FluidGrid;
 use crate::gas_fields::{GasFields, GasSettings};
-use crate::multigrid::PARALLEL_CELLS;
 use crate::pressure_poisson::{FaceCoefficients, SolveReport, solve};
 use crate::serial_time::on_one_thread;
 use crate::turbulence::TurbulenceFields;
@@ -263,22 +262,16 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
         })
         .collect();
     let mut correction = vec![0.0; g.cell_count()];
-    let mut pressure_solve = || {
-        solve(
-            &g,
-            &c,
-            &rhs,
-            &mut correction,
-            settings.pressure_tolerance,
-            settings.pressure_max_iterations,
-        )
-    };
-    // Below `PARALLEL_CELLS` the whole solve runs on this thread.
-    let report = if g.cell_count() < PARALLEL_CELLS {
-        on_one_thread(pressure_solve)
-    } else {
-        pressure_solve()
-    };
+    // The solve times its own sections that run on one thread (the levels and vectors below
+    // `PARALLEL_CELLS` cells).
+    let report = solve(
+        &g,
+        &c,
+        &rhs,
+        &mut correction,
+        settings.pressure_tolerance,
+        settings.pressure_max_iterations,
+    );
 
     // Correct the velocities: u = u* − a ∇δp on every free face (a = c h² / ε).
     for (a, out) in predicted.iter_mut().enumerate() {
