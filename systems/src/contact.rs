@@ -232,10 +232,23 @@ struct PairLanes<R> {
 #[inline(always)]
 fn closest_contact<R: Real>(a: &PairSide<R>, b: &PairSide<R>) -> (R::Mask, R, V3<R>) {
     let (lambda, _, separation) = closest_points_of(a.position, a.axis, a.half_shaft, b.position, b.axis, b.half_shaft);
-    let reach = a.radius + b.radius;
+    (touches(separation, a.radius + b.radius), lambda, separation)
+}
+
+/// [`closest_contact`] of two spheres (half shafts zero) with centres `a` and `b` and radii summing
+/// to `reach`: the centres are the closest points, `λ = 0` and the separation `b − a`, as
+/// [`closest_points_of`] gives them for zero half shafts.
+#[inline(always)]
+fn centre_contact<R: Real>(a: V3<R>, b: V3<R>, reach: R) -> (R::Mask, R, V3<R>) {
+    let separation = b - a;
+    (touches(separation, reach), R::splat(0.0), separation)
+}
+
+/// Whether closest points `separation` apart are closer than `reach` (and not coincident).
+#[inline(always)]
+fn touches<R: Real>(separation: V3<R>, reach: R) -> R::Mask {
     let d2 = separation.length_squared();
-    let touching = R::not(R::or(R::ge(d2, reach * reach), R::eq(d2, R::splat(0.0))));
-    (touching, lambda, separation)
+    R::not(R::or(R::ge(d2, reach * reach), R::eq(d2, R::splat(0.0))))
 }
 
 /// Contact between touching particles `a` and `b` in every lane, their closest points `λ` and
@@ -298,6 +311,8 @@ fn block<const N: usize>(start: usize, count: usize) -> (usize, [usize; N]) {
 /// pairs start at pair `base`).
 struct FirstPassChunk<'a> {
     laws: &'a BedLaws,
+    /// `2R` when every particle is a sphere of radius `R`: the closest points are the centres.
+    spheres: Option<f64>,
     geometry: &'a [ParticleGeometry],
     motion: &'a [ParticleMotion],
     pairs: &'a [ParticlePair],
@@ -348,6 +363,7 @@ fn first_pass_chunk<const N: usize>(
 ) {
     let FirstPassChunk {
         laws,
+        spheres,
         geometry,
         motion,
         pairs,
@@ -377,9 +393,17 @@ fn first_pass_chunk<const N: usize>(
             prefetch(&motion[ahead.second as usize]);
         }
         let pair = local.map(|k| pairs[base + k]);
-        let a = PairSide::gather(geometry, motion, pair.map(|p| p.first as usize));
-        let b = PairSide::gather(geometry, motion, pair.map(|p| p.second as usize));
-        let (touch, lambda, separation) = closest_contact(&a, &b);
+        let (touch, lambda, separation) = match spheres {
+            Some(reach) => {
+                let centres = |k: [u32; N]| V3::gather(k.map(|k| geometry[k as usize].position));
+                centre_contact(centres(pair.map(|p| p.first)), centres(pair.map(|p| p.second)), Lanes([reach; N]))
+            }
+            None => {
+                let a = PairSide::gather(geometry, motion, pair.map(|p| p.first as usize));
+                let b = PairSide::gather(geometry, motion, pair.map(|p| p.second as usize));
+                closest_contact(&a, &b)
+            }
+        };
         // Lanes by constant index (the loop unrolls), the empty ones of a last block skipped.
         for (l, &k) in local.iter().enumerate() {
             if l >= filled {
@@ -545,6 +569,7 @@ pub fn compute_contacts(
 ) {
     let dt = step.dt;
     let bed_laws = BedLaws::new(&laws, &arrays);
+    let spheres = arrays.uniform.filter(|u| u.half_shaft == 0.0).map(|u| u.radius + u.radius);
     let arrays = arrays.as_mut();
     arrays.published = false;
     let n = arrays.len();
@@ -574,6 +599,7 @@ pub fn compute_contacts(
                 let base = first_offsets[p0] as usize;
                 let chunk = FirstPassChunk {
                     laws: &bed_laws,
+                    spheres,
                     geometry,
                     motion,
                     pairs,
@@ -668,6 +694,66 @@ mod tests {
         assert_eq!(results.max_overlap(), 3e-4);
     }
 
+    /// For spheres (half shafts zero) the centres are the closest points: [`centre_contact`] gives
+    /// the touching flag, `λ` and separation of the general [`closest_contact`] bit for bit, on
+    /// pairs from coincident through touching to apart, in one lane and in four.
+    #[test]
+    fn centres_are_the_closest_points_of_spheres() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let radius = 0.0026;
+        let sphere = |position: DVec3, axis: DVec3| PairSide {
+            position: V3::gather([position]),
+            axis: V3::gather([axis]),
+            radius: Lanes([radius]),
+            half_shaft: Lanes([0.0]),
+            velocity: V3::gather([DVec3::ZERO]),
+            angular_velocity: V3::gather([DVec3::ZERO]),
+        };
+        let (mut touching, mut apart) = (0, 0);
+        let mut centres = Vec::new();
+        for k in 0..400 {
+            let a = DVec3::new(next(), next(), next()) * 0.05;
+            let b = if k == 0 {
+                a
+            } else {
+                a + DVec3::new(next(), next(), next()) * 1.6 * radius
+            };
+            let axes = [0; 2].map(|_| DVec3::new(next(), next(), next()).normalize());
+            let general = closest_contact(&sphere(a, axes[0]), &sphere(b, axes[1]));
+            let centre = centre_contact(V3::gather([a]), V3::gather([b]), Lanes([radius + radius]));
+            assert_eq!(general.0.lane(0), centre.0.lane(0), "touching, pair {k}");
+            assert_eq!(general.1.0[0].to_bits(), centre.1.0[0].to_bits(), "λ, pair {k}");
+            let bits = |v: V3<Lanes<1>>| v.lane(0).to_array().map(f64::to_bits);
+            assert_eq!(bits(general.2), bits(centre.2), "separation, pair {k}");
+            if centre.0.lane(0) {
+                touching += 1;
+            } else {
+                apart += 1;
+            }
+            centres.push((a, b, centre));
+        }
+        assert!(touching > 50 && apart > 50, "{touching} touching, {apart} apart");
+        for block in centres.chunks_exact(4) {
+            let four = centre_contact(
+                V3::gather(std::array::from_fn::<_, 4, _>(|l| block[l].0)),
+                V3::gather(std::array::from_fn(|l| block[l].1)),
+                Lanes([radius + radius; 4]),
+            );
+            for (l, (_, _, one)) in block.iter().enumerate() {
+                assert_eq!(four.0.lane(l), one.0.lane(0), "touching, lane {l}");
+                assert_eq!(
+                    four.2.lane(l).to_array().map(f64::to_bits),
+                    one.2.lane(0).to_array().map(f64::to_bits),
+                    "lane {l}"
+                );
+            }
+        }
+    }
+
     /// The first pass gives the same bits one, two and four pairs at a time, and through the
     /// dispatch (AVX2 where the processor has it), on 200 rods placed at random near each other,
     /// moving and spinning, whose 1 000 listed pairs touch and miss in every way (end to end,
@@ -736,6 +822,7 @@ mod tests {
         };
         let chunk = FirstPassChunk {
             laws: &laws,
+            spheres: None,
             geometry: &geometry,
             motion: &motion,
             pairs: &pairs,
