@@ -38,8 +38,12 @@ pub struct BenchReport {
     pub bed_height: f64,
     /// Kinetic energy per particle before and after the timed steps (J): the bed's state.
     pub kinetic_per_particle: (f64, f64),
-    /// Peak resident memory of the process (bytes), where the system tells it.
+    /// Peak resident memory of the process (bytes), where the system tells it: start-up (the
+    /// checkpoint read and decoded) and the upkeep's checkpoint included.
     pub peak_memory: Option<u64>,
+    /// Peak resident memory while the timed steps ran (bytes): the state of the run and the
+    /// steps' working memory, where the system lets the peak be reset before them.
+    pub stepping_memory: Option<u64>,
     /// What a run's upkeep costs.
     pub upkeep: Upkeep,
 }
@@ -153,16 +157,30 @@ impl BenchReport {
             u.guard_interval,
             100.0 * u.guard_seconds / (u.guard_interval as f64 * u.step_seconds)
         );
+        if let Some(m) = self.stepping_memory {
+            let _ = writeln!(
+                s,
+                "memory stepping      {:.1} MiB ({:.0} bytes per particle), the peak while the timed steps ran",
+                m as f64 / 1048576.0,
+                m as f64 / self.particles as f64
+            );
+        }
         if let Some(m) = self.peak_memory {
             let _ = writeln!(
                 s,
-                "peak memory          {:.1} MiB ({:.0} bytes per particle)",
+                "peak memory          {:.1} MiB ({:.0} bytes per particle), start-up and the checkpoint above included",
                 m as f64 / 1048576.0,
                 m as f64 / self.particles as f64
             );
         }
         s
     }
+}
+
+/// Reset the peak resident set size of this process to its present size (`5` written to
+/// `/proc/self/clear_refs`, Linux 4.0 and later); false where the system does not allow it.
+fn reset_peak_memory() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
 /// Peak resident set size of this process (`VmHWM` of `/proc/self/status`), in bytes.
@@ -226,6 +244,7 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
     let mut seconds = [0.0; Phase::ORDER.len()];
     let mut serial = [0.0; Phase::ORDER.len()];
     let mut between_steps = 0.0;
+    let peak_reset = reset_peak_memory();
     for _ in 0..repeats.max(1) {
         sim.restart_timings();
         let start = Instant::now();
@@ -240,6 +259,7 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
         }
         between_steps += timings.between_steps;
     }
+    let stepping_memory = if peak_reset { peak_memory() } else { None };
     throughputs.sort_by(f64::total_cmp);
     let total: f64 = seconds.iter().sum::<f64>() + between_steps;
     let step_seconds = particles as f64 / throughputs[throughputs.len() / 2];
@@ -257,6 +277,7 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
         bed_height,
         kinetic_per_particle: (kinetic_before, sim.energy().kinetic() / particles as f64),
         peak_memory: peak_memory(),
+        stepping_memory,
         upkeep,
     })
 }
