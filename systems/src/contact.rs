@@ -694,16 +694,21 @@ mod tests {
         assert_eq!(results.max_overlap(), 3e-4);
     }
 
+    /// Reproducible pseudo-random numbers in [−1, 1) from `seed` (a 64-bit linear congruential
+    /// generator, its top 53 bits).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        }
+    }
+
     /// For spheres (half shafts zero) the centres are the closest points: [`centre_contact`] gives
     /// the touching flag, `λ` and separation of the general [`closest_contact`] bit for bit, on
     /// pairs from coincident through touching to apart, in one lane and in four.
     #[test]
     fn centres_are_the_closest_points_of_spheres() {
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = uniform(0x2545_f491_4f6c_dd1d);
         let radius = 0.0026;
         let sphere = |position: DVec3, axis: DVec3| PairSide {
             position: V3::gather([position]),
@@ -761,11 +766,7 @@ mod tests {
     /// caps apply in some lanes and not in others.
     #[test]
     fn lanes_give_the_bits_of_one_pair_at_a_time() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = move || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = uniform(0x9e37_79b9_7f4a_7c15);
         let n = 200;
         let geometry: Vec<ParticleGeometry> = (0..n)
             .map(|k| ParticleGeometry {
