@@ -239,7 +239,7 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
     let mut heights: Vec<f64> = sim.snapshot().iter().map(|p| p.pose.position.z - sim.plan.domain.min.z).collect();
     heights.sort_by(f64::total_cmp);
     let bed_height = heights.get(heights.len() * 99 / 100).copied().unwrap_or(0.0);
-    let builds_before = sim.world().resource::<NeighbourList>().builds;
+    let builds_before = neighbour_list(&sim).builds;
     let mut throughputs = Vec::with_capacity(repeats);
     let mut seconds = [0.0; Phase::ORDER.len()];
     let mut serial = [0.0; Phase::ORDER.len()];
@@ -250,7 +250,7 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
         let start = Instant::now();
         sim.steps(steps);
         throughputs.push((steps as f64 * particles as f64) / start.elapsed().as_secs_f64());
-        let timings = sim.world().resource::<PhaseTimings>();
+        let timings = sim.resource::<PhaseTimings>().expect("a timed step keeps phase timings");
         for (total, s) in seconds.iter_mut().zip(timings.seconds) {
             *total += s;
         }
@@ -271,15 +271,25 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
         phase_share: seconds.map(|s| s / total),
         serial_share: serial.map(|s| s / total),
         between_steps_share: between_steps / total,
-        builds: sim.world().resource::<NeighbourList>().builds - builds_before,
-        pairs_per_particle: sim.world().resource::<NeighbourList>().pairs.len() as f64 / particles as f64,
-        contacts_per_particle: sim.world().resource::<ContactResults>().contact_count().0 as f64 / particles as f64,
+        builds: neighbour_list(&sim).builds - builds_before,
+        pairs_per_particle: neighbour_list(&sim).pairs.len() as f64 / particles as f64,
+        contacts_per_particle: sim
+            .resource::<ContactResults>()
+            .expect("a step keeps its contacts")
+            .contact_count()
+            .0 as f64
+            / particles as f64,
         bed_height,
         kinetic_per_particle: (kinetic_before, sim.energy().kinetic() / particles as f64),
         peak_memory: peak_memory(),
         stepping_memory,
         upkeep,
     })
+}
+
+/// The simulation's neighbour list (a resource of every step; reading it publishes nothing).
+fn neighbour_list(sim: &Simulation) -> &NeighbourList {
+    sim.resource::<NeighbourList>().expect("a step keeps a neighbour list")
 }
 
 /// Median of `tries` timings of `f`.

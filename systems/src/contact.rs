@@ -10,7 +10,7 @@
 
 use crate::contact_law::{ContactHistory, ContactLaw, PairLaw};
 use crate::domain::{Domain, Wall};
-use crate::lanes::{Lanes, Real, V3};
+use crate::lanes::{Lanes, Real, V3, block};
 use crate::neighbours::{NeighbourList, ParticlePair, WallHistory};
 use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays, ParticleGeometry, ParticleLoad, ParticleMotion, UniformParticles};
 use crate::segment::closest_points_of;
@@ -297,14 +297,6 @@ struct Touching {
     lambda: f64,
     separation: DVec3,
     history: ContactHistory,
-}
-
-/// `N` block indices from `start` in a list of `count`: a last block with fewer entries repeats
-/// its last one in the empty lanes (their results are dropped).
-#[inline(always)]
-fn block<const N: usize>(start: usize, count: usize) -> (usize, [usize; N]) {
-    let filled = (count - start).min(N);
-    (filled, std::array::from_fn(|l| start + l.min(filled - 1)))
 }
 
 /// What the first pass of [`compute_contacts`] reads for one chunk of particles from `p0` (whose

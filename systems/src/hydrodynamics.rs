@@ -9,6 +9,7 @@
 use crate::components::{HydroForce, Pose, Velocity};
 use crate::drag_closure::{DragOptions, GasProperties, ReynoldsConvention, ShapeDrag, incidence_angle, reynolds_number};
 use crate::gas_fields::{GasFields, GasSettings, MomentumExchange};
+use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::serial_time::on_one_thread;
 use crate::shape::Shape;
 use crate::time::SimulationClock;
@@ -198,7 +199,7 @@ pub fn compute_drag(
             state.bypass_change_detection(),
         )
             .into_par_iter()
-            .with_min_len(512)
+            .with_min_len(PARTICLE_CHUNK)
             .map(|(pose, velocity, shape, hydro, state)| {
                 let closure = if *shape == bed_shape.shape {
                     bed_shape

@@ -8,7 +8,7 @@
 //! (`particle_arrays`).
 
 use crate::free_rotor::{angular_velocity_of, axis_of_quat, rotate_of};
-use crate::lanes::{Lanes, Quat, Real, V3};
+use crate::lanes::{Lanes, Quat, Real, V3, block};
 use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays, ParticleGeometry, ParticleLoad, ParticleMotion, ParticleRotation};
 use crate::shape::MassProperties;
 use crate::time::TimeStep;
@@ -73,8 +73,7 @@ impl Chunk<'_> {
         let count = self.geometry.len();
         let mut start = 0;
         while start < count {
-            let filled = (count - start).min(N);
-            let index: [usize; N] = std::array::from_fn(|l| start + l.min(filled - 1));
+            let (filled, index) = block::<N>(start, count);
             let mut b = self.gather(index);
             kick(&mut b);
             let axis = axis_of_quat(b.orientation);

@@ -130,6 +130,15 @@ impl Real for f64 {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lanes<const N: usize>(pub [f64; N]);
 
+/// The block of `N` lane indices from `start` in the list `start..end`: how many are filled, and
+/// the indices, a last block with fewer entries repeating its last one in the empty lanes (their
+/// results are dropped).
+#[inline(always)]
+pub fn block<const N: usize>(start: usize, end: usize) -> (usize, [usize; N]) {
+    let filled = (end - start).min(N);
+    (filled, std::array::from_fn(|l| start + l.min(filled - 1)))
+}
+
 /// Four lanes: one AVX register.
 pub type F64x4 = Lanes<4>;
 

@@ -13,6 +13,7 @@ use crate::drag_closure::{GasProperties, ReynoldsConvention, di_felice_exponent}
 use crate::gas_fields::{GasFields, GasSettings};
 use crate::hydrodynamics::{Coupling, CouplingMode, LocalGas, SlipState, add_explicit_reaction};
 use crate::lift_torque_closure::{SanjeeviLift, ZastawnyLift, lift_force};
+use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::shape::Shape;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
@@ -99,7 +100,7 @@ pub fn compute_lift(
     for (poses, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
         let chunk: Vec<(usize, DVec3)> = (poses, states, hydro.bypass_change_detection())
             .into_par_iter()
-            .with_min_len(512)
+            .with_min_len(PARTICLE_CHUNK)
             .map(|(pose, state, hydro)| {
                 let force = model.force_in(density, pose.axis(), state);
                 hydro.lift += force;

@@ -14,7 +14,7 @@
 
 use crate::contact_law::ContactHistory;
 use crate::domain::{Domain, Wall};
-use crate::lanes::{Lanes, Real, V3};
+use crate::lanes::{Lanes, Real, V3, block};
 use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays, ParticleGeometry};
 use crate::segment::closest_points_of;
 use crate::serial_time::on_one_thread;
@@ -374,10 +374,8 @@ impl Search<'_> {
     /// Particles `j > i` whose axes come within `R_i + R_j + skin` of particle `i`'s axis (in
     /// cell `cell`), in increasing order: the later members of `i`'s own cell, then the members
     /// of the 13 neighbour cells after it in flat order (a half stencil: each pair is looked at
-    /// once). Four
-    /// candidates at a time in AVX registers where the processor has them, else two; either way
-    /// the same list.
-    /// `near` is scratch space.
+    /// once). Four candidates at a time in AVX registers where the processor has them, else two;
+    /// either way the same list. `near` is scratch space.
     fn partners(&self, i: usize, cell: u32, near: &mut Vec<u32>, out: &mut Vec<u32>) {
         #[cfg(target_arch = "x86_64")]
         {
@@ -443,9 +441,7 @@ impl Search<'_> {
                 }
             }
             while start < range.end {
-                let filled = (range.end - start).min(N);
-                // A last block with fewer candidates repeats its last one in the empty lanes.
-                let j: [usize; N] = std::array::from_fn(|l| start + l.min(filled - 1));
+                let (filled, j) = block::<N>(start, range.end);
                 let g = j.map(|j| &states[j]);
                 let rj = V3::gather(g.map(|g| g.position));
                 let (radius_j, half_j) = (Lanes(g.map(|g| g.radius)), Lanes(g.map(|g| g.half_shaft)));
@@ -465,8 +461,8 @@ impl Search<'_> {
         let mut found = first;
         let mut start = 0;
         while start < count {
-            let filled = (count - start).min(N);
-            let j: [usize; N] = std::array::from_fn(|l| near[start + l.min(filled - 1)] as usize);
+            let (filled, k) = block::<N>(start, count);
+            let j = k.map(|k| near[k] as usize);
             let g = j.map(|j| &states[j]);
             let (rj, uj) = (V3::gather(g.map(|g| g.position)), V3::gather(g.map(|g| g.axis)));
             let (radius_j, half_j) = (Lanes(g.map(|g| g.radius)), Lanes(g.map(|g| g.half_shaft)));

@@ -12,6 +12,7 @@ use crate::drag_closure::{GasProperties, ReynoldsConvention};
 use crate::gas_fields::GasSettings;
 use crate::hydrodynamics::{LocalGas, SlipState};
 use crate::lift_torque_closure::{SanjeeviTorque, ZastawnyTorque, pitching_torque};
+use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::shape::Shape;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
@@ -92,7 +93,7 @@ pub fn compute_pitching_torque(
     for (poses, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
         (poses, states, hydro.bypass_change_detection())
             .into_par_iter()
-            .with_min_len(512)
+            .with_min_len(PARTICLE_CHUNK)
             .for_each(|(pose, state, hydro)| hydro.torque += model.torque_in(density, pose.axis(), state));
     }
 }

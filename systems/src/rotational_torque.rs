@@ -16,6 +16,7 @@ use crate::drag_closure::GasProperties;
 use crate::gas_fields::{GasFields, GasSettings};
 use crate::hydrodynamics::SlipState;
 use crate::lift_torque_closure::coefficient_list;
+use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::shape::Shape;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
@@ -103,7 +104,7 @@ pub fn compute_rotational_torque(
     for (velocities, shapes, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
         (velocities, shapes, states, hydro.bypass_change_detection())
             .into_par_iter()
-            .with_min_len(512)
+            .with_min_len(PARTICLE_CHUNK)
             .for_each(|(velocity, shape, state, hydro)| {
                 let rotation = relative_rotation(velocity.angular, fields.cell_vorticity(state.gas.cell));
                 hydro.torque += model.torque(shape, &properties, rotation);
