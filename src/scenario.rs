@@ -15,6 +15,7 @@ use spheroflow_systems::pitching_torque::TorqueClosure;
 use spheroflow_systems::rotational_torque::RotationalClosure;
 use spheroflow_systems::schedule::Motion;
 use spheroflow_systems::turbulence::{KEpsilonConstants, Production, Turbulence};
+use spheroflow_systems::viscous_stress::ViscousStress;
 use spheroflow_systems::void_fraction::{DEFAULT_VOID_FLOOR, VoidFractionMethod};
 use std::path::PathBuf;
 
@@ -130,6 +131,10 @@ pub struct GasSpec {
     /// `VanLeer` (bounded second order; needs gas Courant numbers ≤ ½).
     #[serde(default)]
     pub convection: Convection,
+    /// The viscous term of the gas momentum equation: `Laplacian` (default, `ε ∇·((μ + μ_t) ∇u)`)
+    /// or `Deviatoric` (Eq. 7's `∇·(ε τ)` with the full deviatoric stress, as CFDEM solves it).
+    #[serde(default)]
+    pub viscous_stress: ViscousStress,
     /// Turbulence model: `KEpsilon` (default, the paper's) or `Laminar`.
     #[serde(default)]
     pub turbulence: Turbulence,

@@ -663,6 +663,7 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
             gravity: scenario.gravity,
             convection: g.convection,
             distributor_shear: ke.distributor_shear,
+            viscous_stress: g.viscous_stress,
         },
         coupling: Coupling {
             interval,

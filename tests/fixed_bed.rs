@@ -14,7 +14,9 @@
 //!    gas momentum. Without the wall shear, the residual must lie within the bound of the
 //!    distributor pressure's half-cell extrapolation plus the wall shear itself. This holds for
 //!    the gas read at the centre cell and, at 1.0 m/s, for the trilinear reading, whose reaction
-//!    goes back with the same weights (`gas.interpolation`).
+//!    goes back with the same weights (`gas.interpolation`), and for the deviatoric viscous
+//!    stress (`gas.viscous_stress`), which like the Laplacian form only moves momentum to the
+//!    walls. The layer check (1) holds for it too: its extra terms are of the cross flow.
 //! 3. **Ergun** with `d = d_v Φ` and the bed's mean void fraction,
 //!    `ΔP/H = 150 μ (1 − ε)² U / (ε³ d²) + 1.75 ρ (1 − ε) U² / (ε³ d)`, within 15 % (the scatter
 //!    usually quoted for it) at 1.0–1.5 m/s, where the bed approaches fluidisation and the
@@ -54,11 +56,11 @@ const MU: f64 = 1.8e-5;
 const G: f64 = 9.81;
 const DT: f64 = 1e-5;
 
-fn gas_scenario(velocity: f64, interpolation: &str) -> String {
+fn gas_scenario(velocity: f64, interpolation: &str, viscous_stress: &str) -> String {
     BED.replace(
         "end_time: 1.0,",
         &format!(
-            "end_time: 1.0,\n    motion: Frozen,\n    gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: {velocity}, pressure_tolerance: 1e-10, interpolation: {interpolation})),"
+            "end_time: 1.0,\n    motion: Frozen,\n    gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: {velocity}, pressure_tolerance: 1e-10, interpolation: {interpolation}, viscous_stress: {viscous_stress})),"
         ),
     )
 }
@@ -110,15 +112,15 @@ fn packed_bed_pressure_drop() {
     let bed_height = settled.iter().map(|p| p.pose.position.z).fold(0.0, f64::max);
 
     let cases = [0.2, 0.5, 1.0, 1.25, 1.5]
-        .map(|v| (v, "CentreCell"))
+        .map(|v| (v, "CentreCell", "Laplacian"))
         .into_iter()
-        .chain([(1.0, "Trilinear")]);
-    for (velocity, interpolation) in cases {
+        .chain([(1.0, "Trilinear", "Laplacian"), (1.0, "CentreCell", "Deviatoric")]);
+    for (velocity, interpolation, viscous_stress) in cases {
         // The trilinear reading spreads each particle's reaction over the layers around it, so
         // the layer-by-layer check (1) and Ergun (3) are for the centre cell; the budget (2) must
         // close with either.
         let centre_cell = interpolation == "CentreCell";
-        let text = gas_scenario(velocity, interpolation);
+        let text = gas_scenario(velocity, interpolation, viscous_stress);
         let plan = validate(parse_scenario(&text, path).unwrap(), path).unwrap();
         let mut sim = Simulation::with_particles(plan, &ParticleInit::from_checkpoint(&checkpoint), 2).unwrap();
         for _ in 0..9_000 {
@@ -165,7 +167,7 @@ fn packed_bed_pressure_drop() {
         let bound = AREA * extrapolation + shear;
         let residual = AREA * inlet - budget;
         eprintln!(
-            "U = {velocity} m/s, {interpolation}: A p_in = {:.5} N, budget {budget:.5} N, residual {residual:.2e} N (bound {bound:.2e} N, wall shear {shear:.2e} N)",
+            "U = {velocity} m/s, {interpolation}, {viscous_stress}: A p_in = {:.5} N, budget {budget:.5} N, residual {residual:.2e} N (bound {bound:.2e} N, wall shear {shear:.2e} N)",
             AREA * inlet
         );
         assert!(

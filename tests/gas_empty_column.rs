@@ -16,6 +16,7 @@ use spheroflow_systems::convection::Convection;
 use spheroflow_systems::fluid_grid::FluidGrid;
 use spheroflow_systems::gas_fields::{DistributorShear, GasFields, GasSettings};
 use spheroflow_systems::vans::advance_gas;
+use spheroflow_systems::viscous_stress::ViscousStress;
 use std::f64::consts::PI;
 
 fn settings(inflow: f64) -> GasSettings {
@@ -29,6 +30,7 @@ fn settings(inflow: f64) -> GasSettings {
         gravity: DVec3::new(0.0, 0.0, -9.81),
         convection: Convection::Upwind,
         distributor_shear: DistributorShear::WallFunction,
+        viscous_stress: ViscousStress::Laplacian,
     }
 }
 

@@ -23,6 +23,7 @@ use spheroflow_systems::fluid_grid::FluidGrid;
 use spheroflow_systems::gas_fields::{DistributorShear, GasFields, GasSettings};
 use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, Production, TurbulenceFields, advance_turbulence};
 use spheroflow_systems::vans::advance_gas;
+use spheroflow_systems::viscous_stress::ViscousStress;
 use std::path::Path;
 
 fn settings(inflow: f64, time_step: f64) -> GasSettings {
@@ -36,6 +37,7 @@ fn settings(inflow: f64, time_step: f64) -> GasSettings {
         gravity: DVec3::ZERO,
         convection: Convection::Upwind,
         distributor_shear: DistributorShear::WallFunction,
+        viscous_stress: ViscousStress::Laplacian,
     }
 }
 

@@ -8,6 +8,7 @@ use crate::drag_closure::GasProperties;
 use crate::fluid_grid::FluidGrid;
 use crate::pressure_poisson::SolveReport;
 use crate::turbulence::TurbulenceFields;
+use crate::viscous_stress::ViscousStress;
 use bevy_ecs::resource::Resource;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -33,6 +34,8 @@ pub struct GasSettings {
     pub convection: Convection,
     /// The turbulent shear the momentum equation applies at the distributor.
     pub distributor_shear: DistributorShear,
+    /// The form of the viscous term of the momentum equation.
+    pub viscous_stress: ViscousStress,
 }
 
 /// The shear on the gas's tangential velocity at the distributor under k–ε (scenario key
@@ -178,6 +181,26 @@ impl GasFields {
     #[inline]
     pub fn z_face(&self, i: usize, j: usize, k: usize) -> usize {
         i + self.grid.dims[0] * (j + self.grid.dims[1] * k)
+    }
+
+    /// The velocity component on the faces normal to `axis` (0, 1, 2: `u`, `v`, `w`).
+    #[inline]
+    pub fn velocity_component(&self, axis: usize) -> &[f64] {
+        match axis {
+            0 => &self.u,
+            1 => &self.v,
+            _ => &self.w,
+        }
+    }
+
+    /// Index in [`Self::velocity_component`] of face `(i, j, k)` normal to `axis`.
+    #[inline]
+    pub fn face_index(&self, axis: usize, [i, j, k]: [usize; 3]) -> usize {
+        match axis {
+            0 => self.x_face(i, j, k),
+            1 => self.y_face(i, j, k),
+            _ => self.z_face(i, j, k),
+        }
     }
 
     /// Interstitial gas velocity at the centre of cell `c`: the mean of its two faces per axis.

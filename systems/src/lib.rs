@@ -20,6 +20,8 @@ pub mod interpolation;
 pub mod lanes;
 pub mod lift;
 pub mod lift_torque_closure;
+#[cfg(test)]
+mod manufactured;
 pub mod multigrid;
 pub mod neighbours;
 pub mod particle_arrays;
@@ -33,5 +35,6 @@ pub mod shape;
 pub mod time;
 pub mod turbulence;
 pub mod vans;
+pub mod viscous_stress;
 pub mod void_fraction;
 pub mod wall_function;

@@ -445,6 +445,7 @@ pub fn solve_turbulence(mut gas: ResMut<GasFields>, settings: Res<GasSettings>, 
 mod tests {
     use super::*;
     use crate::gas_fields::DistributorShear;
+    use crate::viscous_stress::ViscousStress;
 
     fn settings(time_step: f64) -> GasSettings {
         GasSettings {
@@ -457,6 +458,7 @@ mod tests {
             gravity: DVec3::ZERO,
             convection: Convection::Upwind,
             distributor_shear: DistributorShear::WallFunction,
+            viscous_stress: ViscousStress::Laplacian,
         }
     }
 

@@ -3,7 +3,10 @@
 //!
 //! Momentum (non-conservative form, drag semi-implicit with `β = Σ K_p / V_cell`):
 //!
-//! `ρ ε (u* − uⁿ)/Δt + ρ ε (uⁿ·∇)uⁿ = μ ε ∇²uⁿ + ε ∇·(μ_t ∇uⁿ) − ε ∇pⁿ + ρ ε g − β (u* − ū_p) + f_explicit`
+//! `ρ ε (u* − uⁿ)/Δt + ρ ε (uⁿ·∇)uⁿ = V(uⁿ) − ε ∇pⁿ + ρ ε g − β (u* − ū_p) + f_explicit`,
+//!
+//! `V` the viscous force of [`crate::viscous_stress`]: `ε ∇·((μ + μ_t) ∇u)` by default, or Eq. 7's
+//! `∇·(ε τ)` with the full deviatoric stress.
 //!
 //! then the pressure correction `δp` makes the new velocity `uⁿ⁺¹ = u* − a ∇δp`,
 //! `a = ε / (ρ ε/Δt + β)`, satisfy continuity `(εⁿ⁺¹ − εⁿ)/Δt + ∇·(ε uⁿ⁺¹) = 0`:
@@ -11,8 +14,9 @@
 //! `∇·(ε a ∇δp) = ∇·(ε u*) + (εⁿ⁺¹ − εⁿ)/Δt`,  `pⁿ⁺¹ = pⁿ + δp`.
 //!
 //! Convection is first-order upwind or van Leer's bounded second-order scheme
-//! ([`crate::convection`], [`GasSettings::convection`]), diffusion central (the viscous stress is
-//! approximated by `ε ∇·((μ + μ_t) ∇u)`, the transposed-gradient part of the stress left out). Boundaries: the
+//! ([`crate::convection`], [`GasSettings::convection`]), diffusion central. The advective form of
+//! the convection is Eq. 7's conservative `∇·(ε ρ u u)` less `u` times continuity, which CFDEM's
+//! solvers subtract too; the two agree to discretisation error (tested below). Boundaries: the
 //! bottom face imposes the superficial inflow `ε w = V_f` with no tangential velocity; the top face
 //! holds `p = 0` with zero-gradient velocity; the side walls are no-slip.
 //!
@@ -21,14 +25,14 @@
 //! along its own axis, and the mean of the four cells around each edge across it. At a wall face
 //! (side wall or distributor) the effective viscosity is the wall function's `μ_w` of the cells
 //! beside it, so the wall shear is `τ_w = μ_w u / (h/2)`. A laminar gas (no turbulence fields)
-//! takes the `μ ε ∇²u` term alone, exactly as before the model existed.
+//! takes the molecular viscosity `μ` alone, exactly as before the model existed.
 
 use crate::convection::Convection;
 use crate::fluid_grid::FluidGrid;
-use crate::gas_fields::{DistributorShear, GasFields, GasSettings};
+use crate::gas_fields::{GasFields, GasSettings};
 use crate::pressure_poisson::{FaceCoefficients, SolveReport, solve};
 use crate::serial_time::on_one_thread;
-use crate::turbulence::TurbulenceFields;
+use crate::viscous_stress::{FaceStencil, viscous_force};
 use rayon::prelude::*;
 
 /// Value of velocity component `a` at face `idx` of `field`, where `idx` may step one face
@@ -50,25 +54,7 @@ fn face_value(fields: &GasFields, a: usize, idx: [isize; 3], from: [usize; 3]) -
             c[b] = idx[b] as usize;
         }
     }
-    sign * component(fields, a)[index(fields, a, c)]
-}
-
-#[inline]
-fn component(fields: &GasFields, a: usize) -> &[f64] {
-    match a {
-        0 => &fields.u,
-        1 => &fields.v,
-        _ => &fields.w,
-    }
-}
-
-#[inline]
-fn index(fields: &GasFields, a: usize, [i, j, k]: [usize; 3]) -> usize {
-    match a {
-        0 => fields.x_face(i, j, k),
-        1 => fields.y_face(i, j, k),
-        _ => fields.z_face(i, j, k),
-    }
+    sign * fields.velocity_component(a)[fields.face_index(a, c)]
 }
 
 /// Face `(i, j, k)` of component `a` from its flat index.
@@ -96,54 +82,13 @@ fn adjacent_cells(g: &FluidGrid, a: usize, idx: [usize; 3]) -> (usize, Option<us
     (g.flat(lo[0], lo[1], lo[2]), above)
 }
 
-/// Eddy viscosity at the two flux locations, below and above along `b`, of the control volume
-/// of a face of component `a` between cells `lo` and `hi` (`hi == lo` for a top face). Along `a`
-/// they are the centres of `lo` and `hi`; across it, the edges shared with the next faces along
-/// `b`, where `μ_t` is the mean of the four cells around the edge. An edge on a wall (side wall or
-/// distributor) carries the wall viscosity in place of `μ + μ_t`, so it gives `μ_w − μ` here; one
-/// on the outlet carries no stress (zero gradient). With [`DistributorShear::Inflow`] an edge on
-/// the distributor carries the mean `μ_t` of the two bottom cells instead.
-fn eddy_face_viscosity(
-    fields: &GasFields,
-    t: &TurbulenceFields,
-    s: &GasSettings,
-    a: usize,
-    b: usize,
-    lo: [usize; 3],
-    hi: [usize; 3],
-) -> [f64; 2] {
-    let mu = s.viscosity;
-    let g = &fields.grid;
-    let cell = |c: [usize; 3]| g.flat(c[0], c[1], c[2]);
-    let mu_t = &t.eddy_viscosity;
-    if b == a {
-        return [mu_t[cell(lo)], mu_t[cell(hi)]];
-    }
-    let n = g.dims[b] as isize;
-    [-1isize, 1].map(|side| {
-        let m = lo[b] as isize + side;
-        if (0..n).contains(&m) {
-            let (mut lo_across, mut hi_across) = (lo, hi);
-            lo_across[b] = m as usize;
-            hi_across[b] = m as usize;
-            0.25 * (mu_t[cell(lo)] + mu_t[cell(hi)] + mu_t[cell(lo_across)] + mu_t[cell(hi_across)])
-        } else if b == 2 && side > 0 {
-            0.0
-        } else if b == 2 && s.distributor_shear == DistributorShear::Inflow {
-            0.5 * (mu_t[cell(lo)] + mu_t[cell(hi)])
-        } else {
-            0.5 * (t.wall_viscosity[cell(lo)][b] + t.wall_viscosity[cell(hi)][b]) - mu
-        }
-    })
-}
-
 /// The predicted velocity `u*` of component `a` at an interior face.
 fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f64 {
     let g = &fields.grid;
     let h = g.spacing;
     let dt = s.time_step;
-    let (rho, mu) = (s.density, s.viscosity);
-    let here = component(fields, a)[index(fields, a, idx)];
+    let rho = s.density;
+    let here = fields.velocity_component(a)[fields.face_index(a, idx)];
     let at = |offset: [isize; 3]| {
         let p = [
             idx[0] as isize + offset[0],
@@ -177,17 +122,11 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
     let beta_up = 0.5 * (ex.beta_velocity[cell_lo][a] + ex.beta_velocity[cell_hi][a]);
     let explicit = 0.5 * (ex.explicit_force[cell_lo][a] + ex.explicit_force[cell_hi][a]);
 
-    let turbulence = fields.turbulence.as_ref();
     let mut convection = 0.0;
-    let mut laplacian = 0.0;
-    let mut eddy_diffusion = 0.0;
+    let mut neighbours = [[0.0; 2]; 3];
     for b in 0..3 {
         let (minus, plus) = (at(unit(b, -1)), at(unit(b, 1)));
-        laplacian += (plus - 2.0 * here + minus) / (h[b] * h[b]);
-        if let Some(t) = turbulence {
-            let [below, above] = eddy_face_viscosity(fields, t, s, a, b, lo, hi);
-            eddy_diffusion += (above * (plus - here) - below * (here - minus)) / (h[b] * h[b]);
-        }
+        neighbours[b] = [minus, plus];
         // Velocity component b at this face: own value, or the mean of the four b-faces around it.
         let carrier = if b == a {
             here
@@ -197,7 +136,7 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
                 let mut c = idx;
                 c[a] = if da == 0 { lo[a] } else { hi[a] };
                 c[b] += db;
-                sum += component(fields, b)[index(fields, b, c)];
+                sum += fields.velocity_component(b)[fields.face_index(b, c)];
             }
             0.25 * sum
         };
@@ -213,10 +152,15 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
     } else {
         (fields.pressure[cell_hi] - fields.pressure[cell_lo]) / h[a]
     };
-    let viscous = match turbulence {
-        None => mu * eps * laplacian,
-        Some(_) => mu * eps * laplacian + eps * eddy_diffusion,
+    let stencil = FaceStencil {
+        a,
+        idx,
+        lo,
+        hi,
+        here,
+        neighbours,
     };
+    let viscous = viscous_force(fields, s, &stencil);
     let rhs =
         rho * eps * here / dt - rho * eps * convection + viscous - eps * pressure_gradient + rho * eps * s.gravity[a] + beta_up + explicit;
     rhs / (rho * eps / dt + beta)
@@ -275,7 +219,7 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
         .map(|cell| {
             let [i, j, k] = g.coords(cell);
             let flux =
-                |a: usize, idx: [usize; 3]| fields.face_void_fraction(a, idx[0], idx[1], idx[2]) * predicted[a][index(fields, a, idx)];
+                |a: usize, idx: [usize; 3]| fields.face_void_fraction(a, idx[0], idx[1], idx[2]) * predicted[a][fields.face_index(a, idx)];
             let div = (flux(0, [i + 1, j, k]) - flux(0, [i, j, k])) / h.x
                 + (flux(1, [i, j + 1, k]) - flux(1, [i, j, k])) / h.y
                 + (flux(2, [i, j, k + 1]) - flux(2, [i, j, k])) / h.z;
@@ -332,6 +276,8 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
 mod tests {
     use super::*;
     use crate::convection::Convection;
+    use crate::gas_fields::DistributorShear;
+    use crate::viscous_stress::ViscousStress;
     use glam::DVec3;
     use std::f64::consts::PI;
 
@@ -353,6 +299,7 @@ mod tests {
             gravity: DVec3::ZERO,
             convection,
             distributor_shear: DistributorShear::WallFunction,
+            viscous_stress: ViscousStress::Laplacian,
         };
         (GasFields::new(grid, 1.0), settings)
     }
@@ -370,7 +317,7 @@ mod tests {
             .filter(|(_, z)| (0.32..=0.68).contains(z))
             .map(|(k, z)| {
                 let idx = [2, 1, k];
-                let here = component(gas, a)[index(gas, a, idx)];
+                let here = gas.velocity_component(a)[gas.face_index(a, idx)];
                 let derivative = (here - predict(gas, s, a, idx)) / (s.time_step * carrier(here));
                 (derivative - exact(z)).abs()
             })
@@ -422,7 +369,9 @@ mod tests {
     /// gravity, and uniform k and ε. Then a bottom-layer face away from the side walls feels only
     /// the shear towards the distributor's ghost value −U: `u* = U (1 − 2 Δt μ_eff / (ρ h²))`.
     /// `μ_eff` is the wall function's `μ_w` with `WallFunction`, and `μ + μ_t` of the bottom
-    /// cells with `Inflow`, as the k–ε equations treat the distributor.
+    /// cells with `Inflow`, as the k–ε equations treat the distributor. Either form of the viscous
+    /// stress gives it: with no flow through the distributor and ε uniform the deviatoric form's
+    /// extra terms vanish.
     #[test]
     fn distributor_shear_is_the_wall_functions_or_the_inflows() {
         use crate::turbulence::{KEpsilonConstants, TurbulenceFields};
@@ -433,7 +382,11 @@ mod tests {
         };
         let constants = KEpsilonConstants::default();
         let (k, e, u) = (0.05, 0.5, 2.0);
-        for shear in [DistributorShear::WallFunction, DistributorShear::Inflow] {
+        let forms = [ViscousStress::Laplacian, ViscousStress::Deviatoric];
+        for (shear, viscous_stress) in [DistributorShear::WallFunction, DistributorShear::Inflow]
+            .into_iter()
+            .flat_map(|shear| forms.map(|form| (shear, form)))
+        {
             let settings = GasSettings {
                 density: 1.2,
                 viscosity: 1.8e-5,
@@ -444,6 +397,7 @@ mod tests {
                 gravity: DVec3::ZERO,
                 convection: Convection::Upwind,
                 distributor_shear: shear,
+                viscous_stress,
             };
             let mut gas = GasFields::new(grid, 0.0);
             for f in 0..gas.u.len() {
@@ -460,7 +414,86 @@ mod tests {
             let h = grid.spacing.z;
             let expected = u * (1.0 - 2.0 * settings.time_step * mu_eff / (settings.density * h * h));
             let got = predict(&gas, &settings, 0, [2, 1, 0]);
-            assert!((got / expected - 1.0).abs() < 1e-12, "{shear:?}: {got} against {expected}");
+            assert!(
+                (got / expected - 1.0).abs() < 1e-12,
+                "{shear:?}, {viscous_stress:?}: {got} against {expected}"
+            );
+        }
+    }
+
+    /// The convection as Eq. 7 writes it, `∇·(ε u u_a)`, against the predictor's advective form
+    /// `ε (u·∇) u_a`. The two differ by `u_a (∂ε/∂t + ∇·(ε u))`, zero by continuity, and CFDEM's
+    /// solvers subtract that term from their conservative operator (`fvm::div(phi, U) −
+    /// fvm::Sp(fvc::div(phi), U)` and the same for `ddt`), so what they solve is the advective form
+    /// discretised another way. Here the conservative form is discretised as they do, on the face's
+    /// control volume: fluxes `φ = ε u_b` on its sides, upwind face values, minus `u_a ∇·φ`. On
+    /// the manufactured compressible flow both converge to `(u·∇) u_a` at first order (observed
+    /// order from 32 to 64 cells within 0.3 of 1; the conservative form shows 0.8 there and 0.9
+    /// from 64 to 96, still approaching its asymptote), and their difference falls at first order
+    /// too: the two forms agree to the discretisation error of upwind convection.
+    #[test]
+    fn advective_and_conservative_convection_agree_to_discretisation_error() {
+        use crate::manufactured::{interior_faces, sampled_gas, velocity, velocity_gradient, void};
+        let errors = |n: usize| {
+            let gas = sampled_gas(n, velocity, void);
+            let h = 1.0 / n as f64;
+            let mut s = column(n, Convection::Upwind).1;
+            s.time_step = 1e-3;
+            let g = gas.grid;
+            let eps = |c: [usize; 3]| gas.void_fraction[g.flat(c[0], c[1], c[2])];
+            let u = |b: usize, f: [usize; 3]| gas.velocity_component(b)[gas.face_index(b, f)];
+            let mut largest = [0.0f64; 3];
+            for a in 0..3 {
+                for (idx, x) in interior_faces(n, a, 2) {
+                    let here = u(a, idx);
+                    let (mut lo, hi) = (idx, idx);
+                    lo[a] -= 1;
+                    let mut conservative = 0.0;
+                    for b in 0..3 {
+                        let step = |d: isize| {
+                            let mut f = idx;
+                            f[b] = (f[b] as isize + d) as usize;
+                            f
+                        };
+                        let (minus, plus) = (u(a, step(-1)), u(a, step(1)));
+                        let [below, above] = [0usize, 1].map(|side| {
+                            if b == a {
+                                let cell = if side == 0 { lo } else { hi };
+                                let neighbour = if side == 0 { minus } else { plus };
+                                eps(cell) * 0.5 * (here + neighbour)
+                            } else {
+                                let across = |c: [usize; 3]| {
+                                    let mut d = c;
+                                    d[b] = if side == 0 { c[b] - 1 } else { c[b] + 1 };
+                                    d
+                                };
+                                let on_edge = |c: [usize; 3]| {
+                                    let mut f = c;
+                                    f[b] += side;
+                                    u(b, f)
+                                };
+                                0.25 * (eps(lo) + eps(hi) + eps(across(lo)) + eps(across(hi))) * 0.5 * (on_edge(lo) + on_edge(hi))
+                            }
+                        });
+                        let upper = if above > 0.0 { here } else { plus };
+                        let lower = if below > 0.0 { minus } else { here };
+                        conservative += (above * (upper - here) - below * (lower - here)) / h;
+                    }
+                    conservative /= gas.face_void_fraction(a, idx[0], idx[1], idx[2]);
+                    let advective = (here - predict(&gas, &s, a, idx)) / s.time_step;
+                    let gradient = velocity_gradient(x);
+                    let exact: f64 = (0..3).map(|b| velocity(x)[b] * gradient[a][b]).sum();
+                    largest[0] = largest[0].max((advective - exact).abs());
+                    largest[1] = largest[1].max((conservative - exact).abs());
+                    largest[2] = largest[2].max((advective - conservative).abs());
+                }
+            }
+            largest
+        };
+        let [coarse, fine] = [errors(32), errors(64)];
+        for (what, m) in [("advective", 0), ("conservative", 1), ("their difference", 2)] {
+            let order = (coarse[m] / fine[m]).log2();
+            assert!((order - 1.0).abs() < 0.3, "{what}: order {order} ({} → {})", coarse[m], fine[m]);
         }
     }
 }
