@@ -10,10 +10,9 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
 use spheroflow_systems::convection::Convection;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::gas_fields::{DistributorShear, GasFields, GasSettings};
+use spheroflow_systems::gas_fields::{BoundaryHalfCells, DistributorShear, GasFields, GasSettings, ViscousStress};
 use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, Production, TurbulenceFields, advance_turbulence};
 use spheroflow_systems::vans::advance_gas;
-use spheroflow_systems::viscous_stress::ViscousStress;
 use std::time::Duration;
 
 /// The paper's k–ε model: SPEC constants, 5 % inflow intensity, length scale 0.07 × 0.15 m.
@@ -51,6 +50,7 @@ fn bed(nx: usize, ny: usize, nz: usize, turbulent: bool) -> (GasFields, GasSetti
         convection: Convection::Upwind,
         distributor_shear: DistributorShear::WallFunction,
         viscous_stress: ViscousStress::Laplacian,
+        boundary_half_cells: BoundaryHalfCells::OneSided,
     };
     let mut fields = GasFields::new(grid, settings.inflow_velocity);
     for cell in 0..grid.cell_count() {

@@ -10,10 +10,11 @@ use crate::checkpoint::RunProgress;
 use crate::run_log::{GasLine, LogColumns, LogLine, RunLog};
 use crate::sample::Sample;
 use crate::sample_file::{SAMPLES_FILE, SampleHeader, SampleWriter};
-use crate::simulation::{Simulation, pressure_drop};
+use crate::simulation::Simulation;
 use crate::validate::{RunPlan, SamplingPlan};
 use crate::vtk::{Collection, gas_vti, particles_vtp};
 use anyhow::{Context, Result, bail};
+use spheroflow_systems::boundary_half_cells::pressure_drop;
 use spheroflow_systems::contact::ContactResults;
 use spheroflow_systems::fitted_range::particle_reynolds;
 use spheroflow_systems::gas_fields::{GasFields, GasSettings};
@@ -224,7 +225,7 @@ fn log_line(sim: &mut Simulation) -> LogLine {
         neighbour_builds: world.resource::<NeighbourList>().builds,
         gas: world
             .get_resource::<GasFields>()
-            .map(|gas| gas_balance(gas, world.resource::<GasSettings>().density)),
+            .map(|gas| gas_balance(gas, world.resource::<GasSettings>())),
         lift_outside_fit,
         torque_outside_fit,
     }
@@ -232,9 +233,10 @@ fn log_line(sim: &mut Simulation) -> LogLine {
 
 /// Pressure drop from the inflow face to the outlet (see [`pressure_drop`]) and the gas mass flux
 /// in and out.
-fn gas_balance(gas: &GasFields, density: f64) -> GasLine {
+fn gas_balance(gas: &GasFields, settings: &GasSettings) -> GasLine {
+    let density = settings.density;
     GasLine {
-        pressure_drop: pressure_drop(gas),
+        pressure_drop: pressure_drop(gas, settings),
         mass_in: gas.mass_flux_through_layer(0, density),
         mass_out: gas.mass_flux_through_layer(gas.grid.dims[2], density),
         pressure_iterations: gas.last_solve.map_or(0, |r| r.iterations),

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use spheroflow_systems::contact_law::{NormalDamping, RollingModel, RollingRadius};
 use spheroflow_systems::convection::Convection;
 use spheroflow_systems::drag_closure::DragOptions;
-use spheroflow_systems::gas_fields::DistributorShear;
+use spheroflow_systems::gas_fields::{BoundaryHalfCells, DistributorShear, ViscousStress};
 use spheroflow_systems::hydrodynamics::CouplingMode;
 use spheroflow_systems::interpolation::GasInterpolation;
 use spheroflow_systems::lift::LiftClosure;
@@ -15,7 +15,6 @@ use spheroflow_systems::pitching_torque::TorqueClosure;
 use spheroflow_systems::rotational_torque::RotationalClosure;
 use spheroflow_systems::schedule::Motion;
 use spheroflow_systems::turbulence::{KEpsilonConstants, Production, Turbulence};
-use spheroflow_systems::viscous_stress::ViscousStress;
 use spheroflow_systems::void_fraction::{DEFAULT_VOID_FLOOR, VoidFractionMethod};
 use std::path::PathBuf;
 
@@ -135,6 +134,11 @@ pub struct GasSpec {
     /// or `Deviatoric` (Eq. 7's `∇·(ε τ)` with the full deviatoric stress, as CFDEM solves it).
     #[serde(default)]
     pub viscous_stress: ViscousStress,
+    /// The half cells between the side walls or distributor and the first cell centres:
+    /// `OneSided` (default, no balance of their own) or `Balanced` (each half cell's momentum
+    /// balance gives the pressure on its boundary, which carries its share of the exchange).
+    #[serde(default)]
+    pub boundary_half_cells: BoundaryHalfCells,
     /// Turbulence model: `KEpsilon` (default, the paper's) or `Laminar`.
     #[serde(default)]
     pub turbulence: Turbulence,

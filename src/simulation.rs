@@ -7,11 +7,12 @@ use crate::scenario::CreationSpec;
 use crate::validate::RunPlan;
 use bevy_ecs::prelude::*;
 use glam::{DQuat, DVec3};
+use spheroflow_systems::boundary_half_cells::pressure_drop;
 use spheroflow_systems::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
 use spheroflow_systems::contact::ContactResults;
 use spheroflow_systems::diagnostics::BedEnergy;
 use spheroflow_systems::free_rotor;
-use spheroflow_systems::gas_fields::GasFields;
+use spheroflow_systems::gas_fields::{GasFields, GasSettings};
 use spheroflow_systems::hydrodynamics::{SlipState, VoidFractionState, compute_drag, map_void_fraction, solve_gas};
 use spheroflow_systems::integrate::Gravity;
 use spheroflow_systems::lift::{LiftModel, compute_lift};
@@ -26,17 +27,6 @@ use spheroflow_systems::turbulence::{KEpsilonSettings, TurbulenceFields, solve_t
 use spheroflow_systems::void_fraction::SolidVolumeMapper;
 use std::path::Path;
 use std::sync::Arc;
-
-/// Pressure drop across the bed (Pa): the mean pressure of the bottom layer of cells,
-/// extrapolated half a cell down to the inflow face from the mean of the layer above, relative to
-/// the outlet. The run log and the samples both report it.
-pub fn pressure_drop(gas: &GasFields) -> f64 {
-    let [nx, ny, nz] = gas.grid.dims;
-    let layer_mean = |k: usize| (0..nx * ny).map(|c| gas.pressure[c + k * nx * ny]).sum::<f64>() / (nx * ny) as f64;
-    let bottom = layer_mean(0);
-    let above = if nz > 1 { layer_mean(1) } else { bottom };
-    bottom + 0.5 * (bottom - above)
-}
 
 /// Why a simulation could not be set up.
 #[derive(Debug, thiserror::Error)]
@@ -371,7 +361,8 @@ impl Simulation {
 
     /// Pressure drop across the bed (Pa), see [`pressure_drop`]; `None` without gas.
     pub fn pressure_drop(&self) -> Option<f64> {
-        self.world.get_resource::<GasFields>().map(pressure_drop)
+        let settings = self.world.get_resource::<GasSettings>()?;
+        self.world.get_resource::<GasFields>().map(|gas| pressure_drop(gas, settings))
     }
 
     /// Copy of every particle's state, in index order.

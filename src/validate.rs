@@ -664,6 +664,7 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
             convection: g.convection,
             distributor_shear: ke.distributor_shear,
             viscous_stress: g.viscous_stress,
+            boundary_half_cells: g.boundary_half_cells,
         },
         coupling: Coupling {
             interval,

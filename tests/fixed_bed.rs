@@ -16,7 +16,10 @@
 //!    the gas read at the centre cell and, at 1.0 m/s, for the trilinear reading, whose reaction
 //!    goes back with the same weights (`gas.interpolation`), and for the deviatoric viscous
 //!    stress (`gas.viscous_stress`), which like the Laplacian form only moves momentum to the
-//!    walls. The layer check (1) holds for it too: its extra terms are of the cross flow.
+//!    walls. The layer check (1) holds for it too: its extra terms are of the cross flow. With
+//!    the balanced boundary half cells (`gas.boundary_half_cells`) the distributor pressure is
+//!    the half cell's balance instead of the extrapolation; its residual (about 1e-3 of the
+//!    distributor's force, against 1e-4 one-sided) is held to the same bound.
 //! 3. **Ergun** with `d = d_v Φ` and the bed's mean void fraction,
 //!    `ΔP/H = 150 μ (1 − ε)² U / (ε³ d²) + 1.75 ρ (1 − ε) U² / (ε³ d)`, within 15 % (the scatter
 //!    usually quoted for it) at 1.0–1.5 m/s, where the bed approaches fluidisation and the
@@ -31,7 +34,8 @@ use common::{distributor_pressure, gas_momentum, inflow_voidage, wall_shear};
 use spheroflow::parse::parse_scenario;
 use spheroflow::simulation::{ParticleInit, Simulation};
 use spheroflow::validate::validate;
-use spheroflow_systems::gas_fields::GasFields;
+use spheroflow_systems::boundary_half_cells::pressure_drop;
+use spheroflow_systems::gas_fields::{GasFields, GasSettings};
 use std::path::Path;
 
 const BED: &str = r#"
@@ -56,11 +60,11 @@ const MU: f64 = 1.8e-5;
 const G: f64 = 9.81;
 const DT: f64 = 1e-5;
 
-fn gas_scenario(velocity: f64, interpolation: &str, viscous_stress: &str) -> String {
+fn gas_scenario(velocity: f64, interpolation: &str, viscous_stress: &str, half_cells: &str) -> String {
     BED.replace(
         "end_time: 1.0,",
         &format!(
-            "end_time: 1.0,\n    motion: Frozen,\n    gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: {velocity}, pressure_tolerance: 1e-10, interpolation: {interpolation}, viscous_stress: {viscous_stress})),"
+            "end_time: 1.0,\n    motion: Frozen,\n    gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: {velocity}, pressure_tolerance: 1e-10, interpolation: {interpolation}, viscous_stress: {viscous_stress}, boundary_half_cells: {half_cells})),"
         ),
     )
 }
@@ -112,15 +116,20 @@ fn packed_bed_pressure_drop() {
     let bed_height = settled.iter().map(|p| p.pose.position.z).fold(0.0, f64::max);
 
     let cases = [0.2, 0.5, 1.0, 1.25, 1.5]
-        .map(|v| (v, "CentreCell", "Laplacian"))
+        .map(|v| (v, "CentreCell", "Laplacian", "OneSided"))
         .into_iter()
-        .chain([(1.0, "Trilinear", "Laplacian"), (1.0, "CentreCell", "Deviatoric")]);
-    for (velocity, interpolation, viscous_stress) in cases {
+        .chain([
+            (1.0, "Trilinear", "Laplacian", "OneSided"),
+            (1.0, "CentreCell", "Deviatoric", "OneSided"),
+            (0.5, "CentreCell", "Laplacian", "Balanced"),
+            (1.5, "CentreCell", "Laplacian", "Balanced"),
+        ]);
+    for (velocity, interpolation, viscous_stress, half_cells) in cases {
         // The trilinear reading spreads each particle's reaction over the layers around it, so
         // the layer-by-layer check (1) and Ergun (3) are for the centre cell; the budget (2) must
         // close with either.
         let centre_cell = interpolation == "CentreCell";
-        let text = gas_scenario(velocity, interpolation, viscous_stress);
+        let text = gas_scenario(velocity, interpolation, viscous_stress, half_cells);
         let plan = validate(parse_scenario(&text, path).unwrap(), path).unwrap();
         let mut sim = Simulation::with_particles(plan, &ParticleInit::from_checkpoint(&checkpoint), 2).unwrap();
         for _ in 0..9_000 {
@@ -155,8 +164,16 @@ fn packed_bed_pressure_drop() {
         }
 
         // 2. The momentum budget of the column.
+        let settings = *sim.world().resource::<GasSettings>();
         let gas = sim.world().resource::<GasFields>();
-        let (inlet, extrapolation) = distributor_pressure(gas);
+        // The bound keeps the one-sided extrapolation's estimate for the balanced half cells too:
+        // their residual, about 1e-3 of A p_in, is not yet down to the wall shear (issue 12).
+        let (extrapolated, extrapolation) = distributor_pressure(gas);
+        let inlet = if half_cells == "Balanced" {
+            pressure_drop(gas, &settings)
+        } else {
+            extrapolated
+        };
         let momentum_rate = (gas_momentum(gas, RHO) - momentum_before) / (1_000.0 * DT);
         let hydro: f64 = l.hydro.iter().sum();
         let budget = RHO * G * (AREA * HEIGHT - solid)
@@ -167,7 +184,7 @@ fn packed_bed_pressure_drop() {
         let bound = AREA * extrapolation + shear;
         let residual = AREA * inlet - budget;
         eprintln!(
-            "U = {velocity} m/s, {interpolation}, {viscous_stress}: A p_in = {:.5} N, budget {budget:.5} N, residual {residual:.2e} N (bound {bound:.2e} N, wall shear {shear:.2e} N)",
+            "U = {velocity} m/s, {interpolation}, {viscous_stress}, {half_cells}: A p_in = {:.5} N, budget {budget:.5} N, residual {residual:.2e} N (bound {bound:.2e} N, wall shear {shear:.2e} N)",
             AREA * inlet
         );
         assert!(

@@ -14,9 +14,8 @@
 use glam::DVec3;
 use spheroflow_systems::convection::Convection;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::gas_fields::{DistributorShear, GasFields, GasSettings};
+use spheroflow_systems::gas_fields::{BoundaryHalfCells, DistributorShear, GasFields, GasSettings, ViscousStress};
 use spheroflow_systems::vans::advance_gas;
-use spheroflow_systems::viscous_stress::ViscousStress;
 use std::f64::consts::PI;
 
 fn settings(inflow: f64) -> GasSettings {
@@ -31,6 +30,7 @@ fn settings(inflow: f64) -> GasSettings {
         convection: Convection::Upwind,
         distributor_shear: DistributorShear::WallFunction,
         viscous_stress: ViscousStress::Laplacian,
+        boundary_half_cells: BoundaryHalfCells::OneSided,
     }
 }
 

@@ -20,10 +20,9 @@ use spheroflow::validate::validate;
 use spheroflow::vtk::gas_vti;
 use spheroflow_systems::convection::Convection;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::gas_fields::{DistributorShear, GasFields, GasSettings};
+use spheroflow_systems::gas_fields::{BoundaryHalfCells, DistributorShear, GasFields, GasSettings, ViscousStress};
 use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, Production, TurbulenceFields, advance_turbulence};
 use spheroflow_systems::vans::advance_gas;
-use spheroflow_systems::viscous_stress::ViscousStress;
 use std::path::Path;
 
 fn settings(inflow: f64, time_step: f64) -> GasSettings {
@@ -38,6 +37,7 @@ fn settings(inflow: f64, time_step: f64) -> GasSettings {
         convection: Convection::Upwind,
         distributor_shear: DistributorShear::WallFunction,
         viscous_stress: ViscousStress::Laplacian,
+        boundary_half_cells: BoundaryHalfCells::OneSided,
     }
 }
 

@@ -8,7 +8,6 @@ use crate::drag_closure::GasProperties;
 use crate::fluid_grid::FluidGrid;
 use crate::pressure_poisson::SolveReport;
 use crate::turbulence::TurbulenceFields;
-use crate::viscous_stress::ViscousStress;
 use bevy_ecs::resource::Resource;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -36,6 +35,8 @@ pub struct GasSettings {
     pub distributor_shear: DistributorShear,
     /// The form of the viscous term of the momentum equation.
     pub viscous_stress: ViscousStress,
+    /// How the half cells between the boundaries and the first cell centres are closed.
+    pub boundary_half_cells: BoundaryHalfCells,
 }
 
 /// The shear on the gas's tangential velocity at the distributor under k–ε (scenario key
@@ -51,6 +52,31 @@ pub enum DistributorShear {
     /// velocity on the face. This is what OpenFOAM applies at an inlet patch: fixed velocity,
     /// eddy viscosity calculated, no wall function.
     Inflow,
+}
+
+/// The form of the viscous term of the gas momentum equation (scenario key `gas.viscous_stress`;
+/// [`crate::viscous_stress`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ViscousStress {
+    /// `ε ∇·((μ + μ_t) ∇u)` (the form before 2026-12-17).
+    #[default]
+    Laplacian,
+    /// `∇·(ε τ)`, `τ = (μ + μ_t)(∇u + (∇u)ᵀ − ⅔ (∇·u) I)`: Eq. 7 as CFDEM solves it.
+    Deviatoric,
+}
+
+/// How the half cells between the boundaries and the first cell centres are closed (scenario key
+/// `gas.boundary_half_cells`; [`crate::boundary_half_cells`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum BoundaryHalfCells {
+    /// No balance of their own: the pressure gradient of a boundary cell is one-sided between the
+    /// first two centres and the distributor's pressure extrapolated linearly from them (the rule
+    /// before 2026-12-17).
+    #[default]
+    OneSided,
+    /// Each half cell's steady momentum balance gives the pressure on its boundary, which then
+    /// carries the half cell's share of the exchange.
+    Balanced,
 }
 
 impl GasSettings {

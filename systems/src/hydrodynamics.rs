@@ -6,6 +6,7 @@
 //! centre; its reaction goes to that same cell as the semi-implicit exchange
 //! `β = Σ K_p / V_cell`, `β ū_p = Σ K_p v_p / V_cell` (Eq. 8), which the next gas step uses.
 
+use crate::boundary_half_cells;
 use crate::components::{HydroForce, Pose, Velocity};
 use crate::drag_closure::{DragOptions, GasProperties, ReynoldsConvention, ShapeDrag, incidence_angle, reynolds_number};
 use crate::gas_fields::{GasFields, GasSettings, MomentumExchange};
@@ -224,7 +225,7 @@ pub fn compute_drag(
                 };
                 *hydro = HydroForce {
                     drag: d.force,
-                    pressure: -shape.volume() * reading.sample(|c| fields.pressure_gradient(c)),
+                    pressure: -shape.volume() * reading.sample(|c| boundary_half_cells::pressure_gradient(fields, &settings, c)),
                     lift: DVec3::ZERO,
                     torque: DVec3::ZERO,
                 };

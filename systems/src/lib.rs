@@ -2,6 +2,7 @@
 //! spherocylinders (Mema et al. 2019). Each file holds one idea; the physics each implements is
 //! in `shared/SPEC.md`, cited beside the code.
 
+pub mod boundary_half_cells;
 pub mod components;
 pub mod contact;
 pub mod contact_law;

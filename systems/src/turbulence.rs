@@ -444,8 +444,7 @@ pub fn solve_turbulence(mut gas: ResMut<GasFields>, settings: Res<GasSettings>, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gas_fields::DistributorShear;
-    use crate::viscous_stress::ViscousStress;
+    use crate::gas_fields::{BoundaryHalfCells, DistributorShear, ViscousStress};
 
     fn settings(time_step: f64) -> GasSettings {
         GasSettings {
@@ -459,6 +458,7 @@ mod tests {
             convection: Convection::Upwind,
             distributor_shear: DistributorShear::WallFunction,
             viscous_stress: ViscousStress::Laplacian,
+            boundary_half_cells: BoundaryHalfCells::OneSided,
         }
     }
 

@@ -276,8 +276,7 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
 mod tests {
     use super::*;
     use crate::convection::Convection;
-    use crate::gas_fields::DistributorShear;
-    use crate::viscous_stress::ViscousStress;
+    use crate::gas_fields::{BoundaryHalfCells, DistributorShear, ViscousStress};
     use glam::DVec3;
     use std::f64::consts::PI;
 
@@ -300,6 +299,7 @@ mod tests {
             convection,
             distributor_shear: DistributorShear::WallFunction,
             viscous_stress: ViscousStress::Laplacian,
+            boundary_half_cells: BoundaryHalfCells::OneSided,
         };
         (GasFields::new(grid, 1.0), settings)
     }
@@ -398,6 +398,7 @@ mod tests {
                 convection: Convection::Upwind,
                 distributor_shear: shear,
                 viscous_stress,
+                boundary_half_cells: BoundaryHalfCells::OneSided,
             };
             let mut gas = GasFields::new(grid, 0.0);
             for f in 0..gas.u.len() {

@@ -23,19 +23,8 @@
 //! inflow faces. At the outlet the velocity has zero gradient along z, so the top faces carry no
 //! `∂_z` terms.
 
-use crate::gas_fields::{DistributorShear, GasFields, GasSettings};
+use crate::gas_fields::{DistributorShear, GasFields, GasSettings, ViscousStress};
 use crate::turbulence::TurbulenceFields;
-use serde::{Deserialize, Serialize};
-
-/// The form of the viscous term of the gas momentum equation (scenario key `gas.viscous_stress`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ViscousStress {
-    /// `ε ∇·((μ + μ_t) ∇u)` (the form before 2026-12-17).
-    #[default]
-    Laplacian,
-    /// `∇·(ε τ)`, `τ = (μ + μ_t)(∇u + (∇u)ᵀ − ⅔ (∇·u) I)`: Eq. 7 as CFDEM solves it.
-    Deviatoric,
-}
 
 /// The faces and cells around the face `idx` of velocity component `a` that the viscous force
 /// reads: the face's own value, its neighbours along each axis `b` (below and above, ghost values
@@ -210,6 +199,7 @@ fn eddy_face_viscosity(
 mod tests {
     use super::*;
     use crate::convection::Convection;
+    use crate::gas_fields::BoundaryHalfCells;
     use crate::manufactured::{interior_faces, sampled_gas, velocity, velocity_gradient, void, void_gradient};
     use crate::turbulence::{KEpsilonConstants, TurbulenceFields};
     use glam::DVec3;
@@ -226,6 +216,7 @@ mod tests {
             convection: Convection::Upwind,
             distributor_shear: DistributorShear::WallFunction,
             viscous_stress,
+            boundary_half_cells: BoundaryHalfCells::OneSided,
         }
     }
 
