@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use spheroflow_systems::contact_law::{NormalDamping, RollingModel, RollingRadius};
 use spheroflow_systems::convection::Convection;
 use spheroflow_systems::drag_closure::DragOptions;
-use spheroflow_systems::gas_fields::{BoundaryHalfCells, DistributorShear, ViscousStress};
+use spheroflow_systems::gas_fields::{BoundaryHalfCells, ConvectionForm, DistributorShear, ViscousStress};
 use spheroflow_systems::hydrodynamics::CouplingMode;
 use spheroflow_systems::interpolation::GasInterpolation;
 use spheroflow_systems::lift::LiftClosure;
@@ -130,6 +130,10 @@ pub struct GasSpec {
     /// `VanLeer` (bounded second order; needs gas Courant numbers ≤ ½).
     #[serde(default)]
     pub convection: Convection,
+    /// The form of the gas momentum's convection: `Advective` (default, `ρ ε (u·∇)u`) or
+    /// `Conservative` (Eq. 7's `∇·(ρ ε u u)` by shared face fluxes, which only move momentum).
+    #[serde(default)]
+    pub convection_form: ConvectionForm,
     /// The viscous term of the gas momentum equation: `Laplacian` (default, `ε ∇·((μ + μ_t) ∇u)`)
     /// or `Deviatoric` (Eq. 7's `∇·(ε τ)` with the full deviatoric stress, as CFDEM solves it).
     #[serde(default)]

@@ -662,6 +662,7 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
             pressure_max_iterations: g.pressure_max_iterations,
             gravity: scenario.gravity,
             convection: g.convection,
+            convection_form: g.convection_form,
             distributor_shear: ke.distributor_shear,
             viscous_stress: g.viscous_stress,
             boundary_half_cells: g.boundary_half_cells,

@@ -65,13 +65,13 @@ fn final_hash(text: &str, threads: usize) -> (u64, u64) {
     (hash, builds)
 }
 
-/// The gas bed with this wave's options: van Leer convection, the deviatoric viscous stress, the
+/// The gas bed with this wave's options: van Leer convection in the conservative form, the deviatoric viscous stress, the
 /// balanced boundary half cells, the gas read trilinearly with the reaction spread back over eight
 /// cells, and Zastawny lift (whose reaction is spread the same way).
 fn with_gas_options() -> String {
     with_gas().replace(
         "inflow_velocity: 1.5)",
-        "inflow_velocity: 1.5, convection: VanLeer, viscous_stress: Deviatoric, boundary_half_cells: Balanced, interpolation: Trilinear, lift: Some(Zastawny(())))",
+        "inflow_velocity: 1.5, convection: VanLeer, convection_form: Conservative, viscous_stress: Deviatoric, boundary_half_cells: Balanced, interpolation: Trilinear, lift: Some(Zastawny(())))",
     )
 }
 

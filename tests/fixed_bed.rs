@@ -16,10 +16,18 @@
 //!    the gas read at the centre cell and, at 1.0 m/s, for the trilinear reading, whose reaction
 //!    goes back with the same weights (`gas.interpolation`), and for the deviatoric viscous
 //!    stress (`gas.viscous_stress`), which like the Laplacian form only moves momentum to the
-//!    walls. The layer check (1) holds for it too: its extra terms are of the cross flow. With
-//!    the balanced boundary half cells (`gas.boundary_half_cells`) the distributor pressure is
-//!    the half cell's balance instead of the extrapolation; its residual (about 1e-3 of the
-//!    distributor's force, against 1e-4 one-sided) is held to the same bound.
+//!    walls. The layer check (1) holds for it too: its extra terms are of the cross flow.
+//!    **Complete, with no boundary term left over:** with the boundary half cells balanced
+//!    (`gas.boundary_half_cells`, the distributor pressure from the bottom half cell's own
+//!    momentum balance) and the convection conservative (`gas.convection_form`), every term of
+//!    the discrete budget is a sum the solver itself makes: the gas weight, the particles' drag,
+//!    the pressure force on the cells' solid volume `Σ (1 − ε) V ∇p`, each column's momentum
+//!    flux out less in, and the wall shear. The residual must be below half the wall shear, the
+//!    one term estimated rather than summed (from cell-centre velocities, where the solver takes
+//!    face values): measured 2.8e-5 N at 0.5 m/s and 1.8e-4 N at 1.5 m/s, a quarter of the
+//!    shear and about 1e-4 of the distributor's force. The particles' own pressure force, read at
+//!    their centres, differs from the cells' by about 0.2 %: that is the centre-cell reading's
+//!    error, not a boundary's.
 //! 3. **Ergun** with `d = d_v Φ` and the bed's mean void fraction,
 //!    `ΔP/H = 150 μ (1 − ε)² U / (ε³ d²) + 1.75 ρ (1 − ε) U² / (ε³ d)`, within 15 % (the scatter
 //!    usually quoted for it) at 1.0–1.5 m/s, where the bed approaches fluidisation and the
@@ -34,7 +42,7 @@ use common::{distributor_pressure, gas_momentum, inflow_voidage, wall_shear};
 use spheroflow::parse::parse_scenario;
 use spheroflow::simulation::{ParticleInit, Simulation};
 use spheroflow::validate::validate;
-use spheroflow_systems::boundary_half_cells::pressure_drop;
+use spheroflow_systems::boundary_half_cells::{self, pressure_drop};
 use spheroflow_systems::gas_fields::{GasFields, GasSettings};
 use std::path::Path;
 
@@ -60,13 +68,30 @@ const MU: f64 = 1.8e-5;
 const G: f64 = 9.81;
 const DT: f64 = 1e-5;
 
-fn gas_scenario(velocity: f64, interpolation: &str, viscous_stress: &str, half_cells: &str) -> String {
+fn gas_scenario(velocity: f64, keys: &str) -> String {
     BED.replace(
         "end_time: 1.0,",
         &format!(
-            "end_time: 1.0,\n    motion: Frozen,\n    gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: {velocity}, pressure_tolerance: 1e-10, interpolation: {interpolation}, viscous_stress: {viscous_stress}, boundary_half_cells: {half_cells})),"
+            "end_time: 1.0,\n    motion: Frozen,\n    gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: {velocity}, pressure_tolerance: 1e-10{keys})),"
         ),
     )
+}
+
+/// The z-momentum the gas carries out of the column less what it brings in (N): over each column
+/// of cells, `ρ ε w²` through its top face less `ρ ε w²` through its inflow face, times the face
+/// area, with the void fraction of the cell beside each face.
+pub fn momentum_outflow(gas: &GasFields, density: f64) -> f64 {
+    let g = &gas.grid;
+    let [nx, ny, nz] = g.dims;
+    let area = g.spacing.x * g.spacing.y;
+    let flux = |i: usize, j: usize, face: usize, cell: usize| {
+        let w = gas.w[gas.z_face(i, j, face)];
+        density * gas.void_fraction[g.flat(i, j, cell)] * w * w * area
+    };
+    (0..ny)
+        .flat_map(|j| (0..nx).map(move |i| (i, j)))
+        .map(|(i, j)| flux(i, j, nz, nz - 1) - flux(i, j, 0, 0))
+        .sum()
 }
 
 /// Per cell layer: mean pressure, mean void fraction, `Σ F_D,z / ε_p` and `Σ (F_D + F_p)_z`.
@@ -75,6 +100,7 @@ struct Layers {
     void_fraction: Vec<f64>,
     drag_over_voidage: Vec<f64>,
     hydro: Vec<f64>,
+    drag: f64,
 }
 
 fn layers(sim: &mut Simulation) -> Layers {
@@ -88,12 +114,14 @@ fn layers(sim: &mut Simulation) -> Layers {
         void_fraction: (0..nz).map(|k| mean(&gas.void_fraction, k)).collect(),
         drag_over_voidage: vec![0.0; nz],
         hydro: vec![0.0; nz],
+        drag: 0.0,
     };
     for p in sim.snapshot() {
         let cell = grid.nearest_cell(p.pose.position);
         let k = cell / per_layer;
         out.drag_over_voidage[k] += p.hydro.drag.z / gas.void_fraction[cell];
         out.hydro[k] += p.hydro.drag.z + p.hydro.pressure.z;
+        out.drag += p.hydro.drag.z;
     }
     out
 }
@@ -115,21 +143,21 @@ fn packed_bed_pressure_drop() {
     let solid = settled.len() as f64 * shape.volume();
     let bed_height = settled.iter().map(|p| p.pose.position.z).fold(0.0, f64::max);
 
-    let cases = [0.2, 0.5, 1.0, 1.25, 1.5]
-        .map(|v| (v, "CentreCell", "Laplacian", "OneSided"))
-        .into_iter()
-        .chain([
-            (1.0, "Trilinear", "Laplacian", "OneSided"),
-            (1.0, "CentreCell", "Deviatoric", "OneSided"),
-            (0.5, "CentreCell", "Laplacian", "Balanced"),
-            (1.5, "CentreCell", "Laplacian", "Balanced"),
-        ]);
-    for (velocity, interpolation, viscous_stress, half_cells) in cases {
+    // Each case: the superficial velocity and the gas keys beyond the defaults.
+    let complete = ", boundary_half_cells: Balanced, convection_form: Conservative";
+    let cases = [0.2, 0.5, 1.0, 1.25, 1.5].map(|v| (v, "")).into_iter().chain([
+        (1.0, ", interpolation: Trilinear"),
+        (1.0, ", viscous_stress: Deviatoric"),
+        (0.5, complete),
+        (1.5, complete),
+    ]);
+    for (velocity, keys) in cases {
         // The trilinear reading spreads each particle's reaction over the layers around it, so
         // the layer-by-layer check (1) and Ergun (3) are for the centre cell; the budget (2) must
         // close with either.
-        let centre_cell = interpolation == "CentreCell";
-        let text = gas_scenario(velocity, interpolation, viscous_stress, half_cells);
+        let centre_cell = !keys.contains("Trilinear");
+        let balanced = keys.contains("Balanced");
+        let text = gas_scenario(velocity, keys);
         let plan = validate(parse_scenario(&text, path).unwrap(), path).unwrap();
         let mut sim = Simulation::with_particles(plan, &ParticleInit::from_checkpoint(&checkpoint), 2).unwrap();
         for _ in 0..9_000 {
@@ -166,14 +194,8 @@ fn packed_bed_pressure_drop() {
         // 2. The momentum budget of the column.
         let settings = *sim.world().resource::<GasSettings>();
         let gas = sim.world().resource::<GasFields>();
-        // The bound keeps the one-sided extrapolation's estimate for the balanced half cells too:
-        // their residual, about 1e-3 of A p_in, is not yet down to the wall shear (issue 12).
         let (extrapolated, extrapolation) = distributor_pressure(gas);
-        let inlet = if half_cells == "Balanced" {
-            pressure_drop(gas, &settings)
-        } else {
-            extrapolated
-        };
+        let inlet = if balanced { pressure_drop(gas, &settings) } else { extrapolated };
         let momentum_rate = (gas_momentum(gas, RHO) - momentum_before) / (1_000.0 * DT);
         let hydro: f64 = l.hydro.iter().sum();
         let budget = RHO * G * (AREA * HEIGHT - solid)
@@ -184,13 +206,33 @@ fn packed_bed_pressure_drop() {
         let bound = AREA * extrapolation + shear;
         let residual = AREA * inlet - budget;
         eprintln!(
-            "U = {velocity} m/s, {interpolation}, {viscous_stress}, {half_cells}: A p_in = {:.5} N, budget {budget:.5} N, residual {residual:.2e} N (bound {bound:.2e} N, wall shear {shear:.2e} N)",
+            "U = {velocity} m/s{keys}: A p_in = {:.5} N, budget {budget:.5} N, residual {residual:.2e} N (bound {bound:.2e} N, wall shear {shear:.2e} N)",
             AREA * inlet
         );
         assert!(
             residual.abs() <= bound,
             "U = {velocity}: momentum budget off by {residual} N (bound {bound} N)"
         );
+        // 2b. Complete: with every boundary half cell balanced and the convection conservative
+        //     the discrete budget has no term left to estimate. The gas's momentum flux is that
+        //     of each column, the solids' pressure force that of the cells' solid volume, and the
+        //     wall shear enters the budget instead of its bound.
+        if balanced {
+            let cell_volume = gas.grid.cell_volume();
+            let on_solids: f64 = (0..gas.grid.cell_count())
+                .map(|c| -(1.0 - gas.void_fraction[c]) * cell_volume * boundary_half_cells::pressure_gradient(gas, &settings, c).z)
+                .sum();
+            let complete = RHO * G * (AREA * HEIGHT - solid) + l.drag + on_solids + momentum_outflow(gas, RHO) + momentum_rate + shear;
+            let residual = AREA * inlet - complete;
+            eprintln!(
+                "U = {velocity} m/s, complete budget: residual {residual:.2e} N; pressure force on the particles {:.5} N, on the cells' solids {on_solids:.5} N",
+                l.hydro.iter().sum::<f64>() - l.drag
+            );
+            assert!(
+                residual.abs() <= 0.5 * shear,
+                "U = {velocity}: complete budget off by {residual} N (wall shear {shear} N)"
+            );
+        }
 
         // 3. Ergun.
         let solved = inlet - RHO * G * HEIGHT;

@@ -14,7 +14,7 @@
 use glam::DVec3;
 use spheroflow_systems::convection::Convection;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::gas_fields::{BoundaryHalfCells, DistributorShear, GasFields, GasSettings, ViscousStress};
+use spheroflow_systems::gas_fields::{BoundaryHalfCells, ConvectionForm, DistributorShear, GasFields, GasSettings, ViscousStress};
 use spheroflow_systems::vans::advance_gas;
 use std::f64::consts::PI;
 
@@ -28,6 +28,7 @@ fn settings(inflow: f64) -> GasSettings {
         pressure_max_iterations: 10_000,
         gravity: DVec3::new(0.0, 0.0, -9.81),
         convection: Convection::Upwind,
+        convection_form: ConvectionForm::Advective,
         distributor_shear: DistributorShear::WallFunction,
         viscous_stress: ViscousStress::Laplacian,
         boundary_half_cells: BoundaryHalfCells::OneSided,

@@ -18,14 +18,18 @@
 //!
 //! so the pressure on the boundary is `p_b = p_c + s (h_a/2) (ρ ε_c g_a − β_c u_b + (β ū_p)_{c,a} + f_{c,a}) / ε_c`
 //! ([`boundary_pressure`]). The boundary then carries the half cell's reaction: the force between
-//! the walls, and the distributor's pressure, now hold every particle's reaction. The convection
-//! of the inflow is already in the first face's upwind difference, which reaches back to the
-//! distributor, so it is not counted again. The particles in a boundary cell feel the cell's
+//! the walls, and the distributor's pressure, now hold every particle's reaction. With the
+//! advective convection the inflow's momentum is already in the first face's upwind difference,
+//! which reaches back to the distributor, so it is not counted again. With the conservative form
+//! ([`crate::conservative_convection`]) the half cell passes on momentum between the boundary's
+//! flux `ρ ε u_b²` and the flux through the cell centre that the first face's control volume
+//! takes, and its balance holds that difference too: `p_b` gains `−s (F_upper − F_lower)/ε_c`. The particles in a boundary cell feel the cell's
 //! mean pressure gradient, the mean of the half cell's and that between the first two centres
 //! ([`pressure_gradient`]), as every interior cell's central difference is the mean of its two
 //! halves.
 
-use crate::gas_fields::{BoundaryHalfCells, GasFields, GasSettings};
+use crate::conservative_convection::centre_momentum_flux;
+use crate::gas_fields::{BoundaryHalfCells, ConvectionForm, GasFields, GasSettings};
 use glam::DVec3;
 
 /// Pressure on the boundary face of cell `cell` on side `side` (−1 below, +1 above) of axis
@@ -42,7 +46,22 @@ pub fn boundary_pressure(fields: &GasFields, settings: &GasSettings, cell: [usiz
     let force = settings.density * eps * settings.gravity[axis] - ex.beta[c] * boundary_velocity
         + ex.beta_velocity[c][axis]
         + ex.explicit_force[c][axis];
-    fields.pressure[c] + side as f64 * 0.5 * g.spacing[axis] * force / eps
+    let side = side as f64;
+    let balanced = fields.pressure[c] + side * 0.5 * g.spacing[axis] * force / eps;
+    match settings.convection_form {
+        ConvectionForm::Advective => balanced,
+        ConvectionForm::Conservative => {
+            let through_centre = centre_momentum_flux(fields, settings, axis, cell);
+            let through_boundary = settings.density * fields.void_fraction_old[c] * boundary_velocity * boundary_velocity;
+            // The momentum the half cell passes on, from its lower side to its upper side.
+            let (lower, upper) = if side > 0.0 {
+                (through_centre, through_boundary)
+            } else {
+                (through_boundary, through_centre)
+            };
+            balanced - side * (upper - lower) / eps
+        }
+    }
 }
 
 /// Pressure gradient at the centre of cell `c` as the particles feel it: the cell's one-sided
@@ -122,6 +141,7 @@ mod tests {
             pressure_max_iterations: 1000,
             gravity: DVec3::ZERO,
             convection: Convection::Upwind,
+            convection_form: ConvectionForm::Advective,
             distributor_shear: DistributorShear::WallFunction,
             viscous_stress: ViscousStress::Laplacian,
             boundary_half_cells,

@@ -31,6 +31,8 @@ pub struct GasSettings {
     pub gravity: DVec3,
     /// Convection scheme of the momentum and of k and ε.
     pub convection: Convection,
+    /// The form the momentum equation's convection is written in.
+    pub convection_form: ConvectionForm,
     /// The turbulent shear the momentum equation applies at the distributor.
     pub distributor_shear: DistributorShear,
     /// The form of the viscous term of the momentum equation.
@@ -52,6 +54,18 @@ pub enum DistributorShear {
     /// velocity on the face. This is what OpenFOAM applies at an inlet patch: fixed velocity,
     /// eddy viscosity calculated, no wall function.
     Inflow,
+}
+
+/// The form of the gas momentum equation's convection (scenario key `gas.convection_form`;
+/// [`crate::conservative_convection`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ConvectionForm {
+    /// `ρ ε ∂u/∂t + ρ ε (u·∇)u` (the form before 2026-12-17): Eq. 7 less `u` times continuity.
+    #[default]
+    Advective,
+    /// `∂(ρ ε u)/∂t + ∇·(ρ ε u u)`, Eq. 7's own form, by face fluxes that cancel between
+    /// neighbouring control volumes, so the convection only moves momentum.
+    Conservative,
 }
 
 /// The form of the viscous term of the gas momentum equation (scenario key `gas.viscous_stress`;

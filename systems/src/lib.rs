@@ -4,6 +4,7 @@
 
 pub mod boundary_half_cells;
 pub mod components;
+pub mod conservative_convection;
 pub mod contact;
 pub mod contact_law;
 pub mod convection;
@@ -11,6 +12,7 @@ pub mod diagnostics;
 pub mod domain;
 pub mod drag_closure;
 pub mod elliptic;
+mod face_stencil;
 pub mod fitted_range;
 pub mod fluid_grid;
 pub mod free_rotor;

@@ -2,6 +2,7 @@
 //! closed form with their derivatives worked out by hand, sampled onto the staggered grid, so a
 //! discrete operator can be compared with its continuous value and its order of accuracy read off.
 
+use crate::face_stencil::FaceStencil;
 use crate::fluid_grid::FluidGrid;
 use crate::gas_fields::GasFields;
 use glam::DVec3;
@@ -93,4 +94,31 @@ pub(crate) fn void(x: DVec3) -> f64 {
 /// The gradient of [`void`].
 pub(crate) fn void_gradient(x: DVec3) -> [f64; 3] {
     [0.1, 0.2 * x.y, 0.1 * x.z.cos()]
+}
+
+/// The stencil of face `idx` of component `a` whose neighbours all lie inside the grid, with its
+/// far points where those do.
+pub(crate) fn interior_stencil(fields: &GasFields, a: usize, idx: [usize; 3]) -> FaceStencil {
+    let u = fields.velocity_component(a);
+    let at = |b: usize, d: isize| {
+        let mut f = idx;
+        let n = if b == a { fields.grid.dims[b] + 1 } else { fields.grid.dims[b] } as isize;
+        let m = f[b] as isize + d;
+        (0..n).contains(&m).then(|| {
+            f[b] = m as usize;
+            u[fields.face_index(a, f)]
+        })
+    };
+    let mut lo = idx;
+    lo[a] -= 1;
+    let near = |b: usize, d: isize| at(b, d).expect("an interior face's neighbours lie in the grid");
+    FaceStencil {
+        a,
+        idx,
+        lo,
+        hi: idx,
+        here: near(a, 0),
+        neighbours: [0, 1, 2].map(|b| [near(b, -1), near(b, 1)]),
+        far: [0, 1, 2].map(|b| [at(b, -2), at(b, 2)]),
+    }
 }

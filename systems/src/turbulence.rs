@@ -444,7 +444,7 @@ pub fn solve_turbulence(mut gas: ResMut<GasFields>, settings: Res<GasSettings>, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gas_fields::{BoundaryHalfCells, DistributorShear, ViscousStress};
+    use crate::gas_fields::{BoundaryHalfCells, ConvectionForm, DistributorShear, ViscousStress};
 
     fn settings(time_step: f64) -> GasSettings {
         GasSettings {
@@ -456,6 +456,7 @@ mod tests {
             pressure_max_iterations: 1000,
             gravity: DVec3::ZERO,
             convection: Convection::Upwind,
+            convection_form: ConvectionForm::Advective,
             distributor_shear: DistributorShear::WallFunction,
             viscous_stress: ViscousStress::Laplacian,
             boundary_half_cells: BoundaryHalfCells::OneSided,

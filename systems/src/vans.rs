@@ -27,12 +27,14 @@
 //! beside it, so the wall shear is `τ_w = μ_w u / (h/2)`. A laminar gas (no turbulence fields)
 //! takes the molecular viscosity `μ` alone, exactly as before the model existed.
 
+use crate::conservative_convection::conservative_convection;
 use crate::convection::Convection;
+use crate::face_stencil::FaceStencil;
 use crate::fluid_grid::FluidGrid;
-use crate::gas_fields::{GasFields, GasSettings};
+use crate::gas_fields::{ConvectionForm, GasFields, GasSettings};
 use crate::pressure_poisson::{FaceCoefficients, SolveReport, solve};
 use crate::serial_time::on_one_thread;
-use crate::viscous_stress::{FaceStencil, viscous_force};
+use crate::viscous_stress::viscous_force;
 use rayon::prelude::*;
 
 /// Value of velocity component `a` at face `idx` of `field`, where `idx` may step one face
@@ -124,9 +126,11 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
 
     let mut convection = 0.0;
     let mut neighbours = [[0.0; 2]; 3];
+    let mut far = [[None; 2]; 3];
     for b in 0..3 {
         let (minus, plus) = (at(unit(b, -1)), at(unit(b, 1)));
         neighbours[b] = [minus, plus];
+        far[b] = [beyond(b, -2), beyond(b, 2)];
         // Velocity component b at this face: own value, or the mean of the four b-faces around it.
         let carrier = if b == a {
             here
@@ -143,7 +147,7 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
         let gradient = match s.convection {
             Convection::Upwind if carrier > 0.0 => (here - minus) / h[b],
             Convection::Upwind => (plus - here) / h[b],
-            scheme => scheme.derivative(carrier, [minus, here, plus], [beyond(b, -2), beyond(b, 2)], h[b]),
+            scheme => scheme.derivative(carrier, [minus, here, plus], far[b], h[b]),
         };
         convection += carrier * gradient;
     }
@@ -159,10 +163,14 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
         hi,
         here,
         neighbours,
+        far,
     };
     let viscous = viscous_force(fields, s, &stencil);
-    let rhs =
-        rho * eps * here / dt - rho * eps * convection + viscous - eps * pressure_gradient + rho * eps * s.gravity[a] + beta_up + explicit;
+    let momentum_flux = match s.convection_form {
+        ConvectionForm::Advective => rho * eps * convection,
+        ConvectionForm::Conservative => conservative_convection(fields, s, &stencil),
+    };
+    let rhs = rho * eps * here / dt - momentum_flux + viscous - eps * pressure_gradient + rho * eps * s.gravity[a] + beta_up + explicit;
     rhs / (rho * eps / dt + beta)
 }
 
@@ -276,7 +284,7 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
 mod tests {
     use super::*;
     use crate::convection::Convection;
-    use crate::gas_fields::{BoundaryHalfCells, DistributorShear, ViscousStress};
+    use crate::gas_fields::{BoundaryHalfCells, ConvectionForm, DistributorShear, ViscousStress};
     use glam::DVec3;
     use std::f64::consts::PI;
 
@@ -297,6 +305,7 @@ mod tests {
             pressure_max_iterations: 100,
             gravity: DVec3::ZERO,
             convection,
+            convection_form: ConvectionForm::Advective,
             distributor_shear: DistributorShear::WallFunction,
             viscous_stress: ViscousStress::Laplacian,
             boundary_half_cells: BoundaryHalfCells::OneSided,
@@ -396,6 +405,7 @@ mod tests {
                 pressure_max_iterations: 100,
                 gravity: DVec3::ZERO,
                 convection: Convection::Upwind,
+                convection_form: ConvectionForm::Advective,
                 distributor_shear: shear,
                 viscous_stress,
                 boundary_half_cells: BoundaryHalfCells::OneSided,

@@ -23,28 +23,9 @@
 //! inflow faces. At the outlet the velocity has zero gradient along z, so the top faces carry no
 //! `∂_z` terms.
 
+use crate::face_stencil::FaceStencil;
 use crate::gas_fields::{DistributorShear, GasFields, GasSettings, ViscousStress};
 use crate::turbulence::TurbulenceFields;
-
-/// The faces and cells around the face `idx` of velocity component `a` that the viscous force
-/// reads: the face's own value, its neighbours along each axis `b` (below and above, ghost values
-/// beyond a boundary), and the two cells it separates (`hi == lo` for a top face, whose other side
-/// is the outlet).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct FaceStencil {
-    /// The velocity component.
-    pub a: usize,
-    /// The face's index.
-    pub idx: [usize; 3],
-    /// The cell below the face along `a`.
-    pub lo: [usize; 3],
-    /// The cell above the face along `a` (`lo` for a top face).
-    pub hi: [usize; 3],
-    /// `u_a` on the face.
-    pub here: f64,
-    /// `u_a` on the faces below and above along each axis.
-    pub neighbours: [[f64; 2]; 3],
-}
 
 /// The viscous force density on the gas (N/m³) on the face of `stencil`, in the form
 /// [`GasSettings::viscous_stress`] chooses.
@@ -199,8 +180,8 @@ fn eddy_face_viscosity(
 mod tests {
     use super::*;
     use crate::convection::Convection;
-    use crate::gas_fields::BoundaryHalfCells;
-    use crate::manufactured::{interior_faces, sampled_gas, velocity, velocity_gradient, void, void_gradient};
+    use crate::gas_fields::{BoundaryHalfCells, ConvectionForm};
+    use crate::manufactured::{interior_faces, interior_stencil, sampled_gas, velocity, velocity_gradient, void, void_gradient};
     use crate::turbulence::{KEpsilonConstants, TurbulenceFields};
     use glam::DVec3;
 
@@ -214,29 +195,10 @@ mod tests {
             pressure_max_iterations: 100,
             gravity: DVec3::ZERO,
             convection: Convection::Upwind,
+            convection_form: ConvectionForm::Advective,
             distributor_shear: DistributorShear::WallFunction,
             viscous_stress,
             boundary_half_cells: BoundaryHalfCells::OneSided,
-        }
-    }
-
-    /// The stencil of an interior face (every neighbour inside the grid).
-    fn stencil(fields: &GasFields, a: usize, idx: [usize; 3]) -> FaceStencil {
-        let u = fields.velocity_component(a);
-        let at = |b: usize, d: isize| {
-            let mut f = idx;
-            f[b] = (f[b] as isize + d) as usize;
-            u[fields.face_index(a, f)]
-        };
-        let mut lo = idx;
-        lo[a] -= 1;
-        FaceStencil {
-            a,
-            idx,
-            lo,
-            hi: idx,
-            here: at(a, 0),
-            neighbours: [0, 1, 2].map(|b| [at(b, -1), at(b, 1)]),
         }
     }
 
@@ -266,7 +228,7 @@ mod tests {
         let mut largest = [0.0f64; 3];
         for a in 0..3 {
             for (idx, x) in interior_faces(n, a, 2) {
-                let st = stencil(&fields, a, idx);
+                let st = interior_stencil(&fields, a, idx);
                 let (deviatoric, laplacian) = exact(x, 1.0);
                 let got_deviatoric = viscous_force(&fields, &settings(ViscousStress::Deviatoric), &st);
                 let got_laplacian = viscous_force(&fields, &settings(ViscousStress::Laplacian), &st);
@@ -321,7 +283,7 @@ mod tests {
             for a in 0..3 {
                 let forces: Vec<f64> = interior_faces(n, a, 1)
                     .into_iter()
-                    .map(|(idx, _)| viscous_force(&fields, &s, &stencil(&fields, a, idx)))
+                    .map(|(idx, _)| viscous_force(&fields, &s, &interior_stencil(&fields, a, idx)))
                     .collect();
                 let net: f64 = forces.iter().sum();
                 let scale: f64 = forces.iter().map(|f| f.abs()).sum();
