@@ -16,7 +16,9 @@
 //! Convection is first-order upwind or van Leer's bounded second-order scheme
 //! ([`crate::convection`], [`GasSettings::convection`]), diffusion central. The advective form of
 //! the convection is Eq. 7's conservative `∇·(ε ρ u u)` less `u` times continuity, which CFDEM's
-//! solvers subtract too; the two agree to discretisation error (tested below). Boundaries: the
+//! solvers subtract too; the two agree to discretisation error (tested below). With
+//! [`GasSettings::convection_form`] `Conservative` the predictor takes Eq. 7's own form instead
+//! ([`crate::conservative_convection`]), whose fluxes only move momentum. Boundaries: the
 //! bottom face imposes the superficial inflow `ε w = V_f` with no tangential velocity; the top face
 //! holds `p = 0` with zero-gradient velocity; the side walls are no-slip.
 //!
