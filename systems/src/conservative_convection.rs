@@ -105,8 +105,10 @@ pub fn centre_momentum_flux(fields: &GasFields, s: &GasSettings, a: usize, c: [u
         f[a] = m as usize;
         (0..=g.dims[a] as isize).contains(&m).then(|| u[fields.face_index(a, f)])
     };
+    let mut upper = c;
+    upper[a] += 1;
+    let (below, above) = (u[fields.face_index(a, c)], u[fields.face_index(a, upper)]);
     let m = c[a] as isize;
-    let (below, above) = (face(m).unwrap_or(0.0), face(m + 1).unwrap_or(0.0));
     let phi = fields.void_fraction_old[g.flat(c[0], c[1], c[2])] * 0.5 * (below + above);
     let value = if phi > 0.0 {
         s.convection.face_value(face(m - 1), below, above)
