@@ -8,9 +8,8 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
-use spheroflow_systems::convection::Convection;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::gas_fields::{BoundaryHalfCells, ConvectionForm, DistributorShear, GasFields, GasSettings, ViscousStress};
+use spheroflow_systems::gas_fields::{GasFields, GasNumerics, GasSettings};
 use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, Production, TurbulenceFields, advance_turbulence};
 use spheroflow_systems::vans::advance_gas;
 use std::time::Duration;
@@ -47,11 +46,7 @@ fn bed(nx: usize, ny: usize, nz: usize, turbulent: bool) -> (GasFields, GasSetti
         pressure_tolerance: 1e-8,
         pressure_max_iterations: 10_000,
         gravity: DVec3::new(0.0, 0.0, -9.81),
-        convection: Convection::Upwind,
-        convection_form: ConvectionForm::Advective,
-        distributor_shear: DistributorShear::WallFunction,
-        viscous_stress: ViscousStress::Laplacian,
-        boundary_half_cells: BoundaryHalfCells::OneSided,
+        numerics: GasNumerics::default(),
     };
     let mut fields = GasFields::new(grid, settings.inflow_velocity);
     for cell in 0..grid.cell_count() {

@@ -409,7 +409,11 @@ fn first_failure(sim: &mut Simulation, limits: &GuardSpec) -> Option<Failure> {
     }
     let gas = sim.resource::<GasFields>()?;
     let settings = sim.resource::<GasSettings>()?;
-    if let Some(f) = courant(gas, settings.time_step, limits.max_cfl.min(settings.convection.courant_limit())) {
+    if let Some(f) = courant(
+        gas,
+        settings.time_step,
+        limits.max_cfl.min(settings.numerics.convection.courant_limit()),
+    ) {
         return Some(f);
     }
     match gas.last_solve {

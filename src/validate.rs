@@ -12,7 +12,7 @@ use spheroflow_systems::contact_law::ContactLaw;
 use spheroflow_systems::convection::Convection;
 use spheroflow_systems::domain::Domain;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::gas_fields::GasSettings;
+use spheroflow_systems::gas_fields::{GasNumerics, GasSettings};
 use spheroflow_systems::hydrodynamics::Coupling;
 use spheroflow_systems::lift::LiftModel;
 use spheroflow_systems::pitching_torque::TorqueModel;
@@ -661,11 +661,13 @@ fn check_gas(checks: &mut Checks, scenario: &Scenario, shape: &Shape, size: DVec
             pressure_tolerance: g.pressure_tolerance,
             pressure_max_iterations: g.pressure_max_iterations,
             gravity: scenario.gravity,
-            convection: g.convection,
-            convection_form: g.convection_form,
-            distributor_shear: ke.distributor_shear,
-            viscous_stress: g.viscous_stress,
-            boundary_half_cells: g.boundary_half_cells,
+            numerics: GasNumerics {
+                convection: g.convection,
+                convection_form: g.convection_form,
+                distributor_shear: ke.distributor_shear,
+                viscous_stress: g.viscous_stress,
+                boundary_half_cells: g.boundary_half_cells,
+            },
         },
         coupling: Coupling {
             interval,

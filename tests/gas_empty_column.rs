@@ -14,7 +14,7 @@
 use glam::DVec3;
 use spheroflow_systems::convection::Convection;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::gas_fields::{BoundaryHalfCells, ConvectionForm, DistributorShear, GasFields, GasSettings, ViscousStress};
+use spheroflow_systems::gas_fields::{GasFields, GasNumerics, GasSettings};
 use spheroflow_systems::vans::advance_gas;
 use std::f64::consts::PI;
 
@@ -27,11 +27,7 @@ fn settings(inflow: f64) -> GasSettings {
         pressure_tolerance: 1e-12,
         pressure_max_iterations: 10_000,
         gravity: DVec3::new(0.0, 0.0, -9.81),
-        convection: Convection::Upwind,
-        convection_form: ConvectionForm::Advective,
-        distributor_shear: DistributorShear::WallFunction,
-        viscous_stress: ViscousStress::Laplacian,
-        boundary_half_cells: BoundaryHalfCells::OneSided,
+        numerics: GasNumerics::default(),
     }
 }
 
@@ -44,7 +40,10 @@ fn uniform_inflow_conserves_mass_flux_through_every_plane() {
     };
     for convection in [Convection::Upwind, Convection::VanLeer] {
         let s = GasSettings {
-            convection,
+            numerics: GasNumerics {
+                convection,
+                ..GasNumerics::default()
+            },
             ..settings(2.89)
         };
         // Start from rest except the inflow face so the projection has work to do.

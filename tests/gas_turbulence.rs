@@ -18,9 +18,8 @@ use spheroflow::parse::parse_scenario;
 use spheroflow::simulation::Simulation;
 use spheroflow::validate::validate;
 use spheroflow::vtk::gas_vti;
-use spheroflow_systems::convection::Convection;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::gas_fields::{BoundaryHalfCells, ConvectionForm, DistributorShear, GasFields, GasSettings, ViscousStress};
+use spheroflow_systems::gas_fields::{GasFields, GasNumerics, GasSettings};
 use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, Production, TurbulenceFields, advance_turbulence};
 use spheroflow_systems::vans::advance_gas;
 use std::path::Path;
@@ -34,11 +33,7 @@ fn settings(inflow: f64, time_step: f64) -> GasSettings {
         pressure_tolerance: 1e-9,
         pressure_max_iterations: 10_000,
         gravity: DVec3::ZERO,
-        convection: Convection::Upwind,
-        convection_form: ConvectionForm::Advective,
-        distributor_shear: DistributorShear::WallFunction,
-        viscous_stress: ViscousStress::Laplacian,
-        boundary_half_cells: BoundaryHalfCells::OneSided,
+        numerics: GasNumerics::default(),
     }
 }
 

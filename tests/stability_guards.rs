@@ -354,7 +354,7 @@ fn the_courant_limit_is_the_schemes_bound() {
     fast_face(&mut upwind);
     check_on(1, &mut upwind, &GuardSpec::default()).expect("upwind at C = 0.75 passes");
     let failure = failure_of(100, Some(Turbulence::Laminar), &GuardSpec::default(), |sim| {
-        sim.world_mut().resource_mut::<GasSettings>().convection = Convection::VanLeer;
+        sim.world_mut().resource_mut::<GasSettings>().numerics.convection = Convection::VanLeer;
         fast_face(sim);
     });
     match failure {

@@ -48,7 +48,7 @@ pub fn boundary_pressure(fields: &GasFields, settings: &GasSettings, cell: [usiz
         + ex.explicit_force[c][axis];
     let side = side as f64;
     let balanced = fields.pressure[c] + side * 0.5 * g.spacing[axis] * force / eps;
-    match settings.convection_form {
+    match settings.numerics.convection_form {
         ConvectionForm::Advective => balanced,
         ConvectionForm::Conservative => {
             let through_centre = centre_momentum_flux(fields, settings, axis, cell);
@@ -70,7 +70,7 @@ pub fn boundary_pressure(fields: &GasFields, settings: &GasSettings, cell: [usiz
 /// along each axis, each towards the next centre, the boundary's pressure
 /// ([`boundary_pressure`]) or the outlet's `p = 0`, half a cell away.
 pub fn pressure_gradient(fields: &GasFields, settings: &GasSettings, c: usize) -> DVec3 {
-    if settings.boundary_half_cells == BoundaryHalfCells::OneSided {
+    if settings.numerics.boundary_half_cells == BoundaryHalfCells::OneSided {
         return fields.pressure_gradient(c);
     }
     let g = &fields.grid;
@@ -108,7 +108,7 @@ pub fn pressure_gradient(fields: &GasFields, settings: &GasSettings, c: usize) -
 pub fn pressure_drop(fields: &GasFields, settings: &GasSettings) -> f64 {
     let [nx, ny, nz] = fields.grid.dims;
     let layer_mean = |k: usize| (0..nx * ny).map(|c| fields.pressure[c + k * nx * ny]).sum::<f64>() / (nx * ny) as f64;
-    match settings.boundary_half_cells {
+    match settings.numerics.boundary_half_cells {
         BoundaryHalfCells::OneSided => {
             let bottom = layer_mean(0);
             let above = if nz > 1 { layer_mean(1) } else { bottom };
@@ -126,9 +126,8 @@ pub fn pressure_drop(fields: &GasFields, settings: &GasSettings) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::convection::Convection;
     use crate::fluid_grid::FluidGrid;
-    use crate::gas_fields::{DistributorShear, ViscousStress};
+    use crate::gas_fields::GasNumerics;
     use crate::vans::advance_gas;
 
     fn settings(boundary_half_cells: BoundaryHalfCells) -> GasSettings {
@@ -140,11 +139,10 @@ mod tests {
             pressure_tolerance: 1e-13,
             pressure_max_iterations: 1000,
             gravity: DVec3::ZERO,
-            convection: Convection::Upwind,
-            convection_form: ConvectionForm::Advective,
-            distributor_shear: DistributorShear::WallFunction,
-            viscous_stress: ViscousStress::Laplacian,
-            boundary_half_cells,
+            numerics: GasNumerics {
+                boundary_half_cells,
+                ..GasNumerics::default()
+            },
         }
     }
 

@@ -79,11 +79,13 @@ pub(crate) fn conservative_convection(fields: &GasFields, s: &GasSettings, st: &
                     } else {
                         (st.idx[b] + 1 < g.dims[b]).then_some(plus)
                     };
-                    s.convection.face_value(behind, st.here, if side > 0 { plus } else { minus })
+                    s.numerics
+                        .convection
+                        .face_value(behind, st.here, if side > 0 { plus } else { minus })
                 } else if side > 0 {
-                    s.convection.face_value(far_plus, plus, st.here)
+                    s.numerics.convection.face_value(far_plus, plus, st.here)
                 } else {
-                    s.convection.face_value(far_minus, minus, st.here)
+                    s.numerics.convection.face_value(far_minus, minus, st.here)
                 };
                 s.density * phi * value
             })
@@ -111,9 +113,9 @@ pub fn centre_momentum_flux(fields: &GasFields, s: &GasSettings, a: usize, c: [u
     let m = c[a] as isize;
     let phi = fields.void_fraction_old[g.flat(c[0], c[1], c[2])] * 0.5 * (below + above);
     let value = if phi > 0.0 {
-        s.convection.face_value(face(m - 1), below, above)
+        s.numerics.convection.face_value(face(m - 1), below, above)
     } else {
-        s.convection.face_value(face(m + 2), above, below)
+        s.numerics.convection.face_value(face(m + 2), above, below)
     };
     s.density * phi * value
 }
@@ -122,8 +124,10 @@ pub fn centre_momentum_flux(fields: &GasFields, s: &GasSettings, a: usize, c: [u
 mod tests {
     use super::*;
     use crate::convection::Convection;
-    use crate::gas_fields::{BoundaryHalfCells, ConvectionForm, DistributorShear, ViscousStress};
-    use crate::manufactured::{interior_faces, interior_stencil, sampled_gas, velocity, velocity_gradient, void, void_gradient};
+    use crate::gas_fields::{ConvectionForm, GasNumerics};
+    use crate::manufactured::{
+        compact_velocity, interior_faces, interior_stencil, sampled_gas, velocity, velocity_gradient, void, void_gradient,
+    };
     use glam::DVec3;
 
     fn settings(convection: Convection) -> GasSettings {
@@ -135,11 +139,11 @@ mod tests {
             pressure_tolerance: 1e-12,
             pressure_max_iterations: 100,
             gravity: DVec3::ZERO,
-            convection,
-            convection_form: ConvectionForm::Conservative,
-            distributor_shear: DistributorShear::WallFunction,
-            viscous_stress: ViscousStress::Laplacian,
-            boundary_half_cells: BoundaryHalfCells::OneSided,
+            numerics: GasNumerics {
+                convection,
+                convection_form: ConvectionForm::Conservative,
+                ..GasNumerics::default()
+            },
         }
     }
 
@@ -191,14 +195,7 @@ mod tests {
     #[test]
     fn the_conservative_form_only_moves_momentum() {
         let n = 12;
-        let bump = |x: DVec3| {
-            let inside = |t: f64| ((t - 0.5).abs() < 0.25).then(|| (4.0 * std::f64::consts::PI * (t - 0.25)).sin().powi(2));
-            match (inside(x.x), inside(x.y), inside(x.z)) {
-                (Some(a), Some(b), Some(c)) => a * b * c,
-                _ => 0.0,
-            }
-        };
-        let mut gas = sampled_gas(n, |x| [bump(x) * (1.0 + x.y), bump(x) * x.z.cos(), -2.0 * bump(x) * x.x], void);
+        let mut gas = sampled_gas(n, compact_velocity, void);
         gas.void_fraction_old.clone_from(&gas.void_fraction);
         for scheme in [Convection::Upwind, Convection::VanLeer] {
             let s = settings(scheme);

@@ -29,6 +29,14 @@ pub struct GasSettings {
     pub pressure_max_iterations: usize,
     /// Gravitational acceleration (m/s²).
     pub gravity: DVec3,
+    /// How the equations are discretised.
+    pub numerics: GasNumerics,
+}
+
+/// The discretisation choices of the gas solve, each a scenario key whose default
+/// ([`GasNumerics::default`]) is the rule before 2026-12-17.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GasNumerics {
     /// Convection scheme of the momentum and of k and ε.
     pub convection: Convection,
     /// The form the momentum equation's convection is written in.

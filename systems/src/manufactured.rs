@@ -86,6 +86,18 @@ pub(crate) fn velocity_gradient(x: DVec3) -> [[f64; 3]; 3] {
     ]
 }
 
+/// A velocity that vanishes outside the middle half of the cube along every axis (a `sin²` bump
+/// in each coordinate) and differs in each component, so a discrete operator's sum over the gas
+/// has no boundary fluxes to hide in.
+pub(crate) fn compact_velocity(x: DVec3) -> [f64; 3] {
+    let inside = |t: f64| ((t - 0.5).abs() < 0.25).then(|| (4.0 * std::f64::consts::PI * (t - 0.25)).sin().powi(2));
+    let bump = match (inside(x.x), inside(x.y), inside(x.z)) {
+        (Some(a), Some(b), Some(c)) => a * b * c,
+        _ => 0.0,
+    };
+    [bump * (1.0 + x.y), bump * x.z.cos(), -2.0 * bump * x.x]
+}
+
 /// A smooth void fraction, `ε = 0.6 + 0.1 (x + y² + sin z)`, between 0.6 and 0.89 on the cube.
 pub(crate) fn void(x: DVec3) -> f64 {
     0.6 + 0.1 * (x.x + x.y * x.y + x.z.sin())

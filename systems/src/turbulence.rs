@@ -327,7 +327,7 @@ fn advance_cell(
                     let diffusion = |sigma: f64| eps_face * (mu + mu_t / sigma) * area / h[a];
                     transport_k += (inflow + diffusion(c.sigma_k)) * (old.k[n] - k_p);
                     transport_e += (inflow + diffusion(c.sigma_epsilon)) * (old.epsilon[n] - e_p);
-                    if settings.convection != Convection::Upwind {
+                    if settings.numerics.convection != Convection::Upwind {
                         // The second-order part: `F_f (φ_f − φ_upwind)` of the face value beyond
                         // the upwind one, from the cell behind the upwind cell.
                         let flux = rho * eps_face * outward * area;
@@ -338,7 +338,7 @@ fn advance_cell(
                         };
                         let increment = |phi: &[f64]| {
                             let far = behind.map(|b| phi[b]);
-                            settings.convection.face_value(far, phi[upwind], phi[downwind]) - phi[upwind]
+                            settings.numerics.convection.face_value(far, phi[upwind], phi[downwind]) - phi[upwind]
                         };
                         transport_k -= flux * increment(&old.k);
                         transport_e -= flux * increment(&old.epsilon);
@@ -444,7 +444,7 @@ pub fn solve_turbulence(mut gas: ResMut<GasFields>, settings: Res<GasSettings>, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gas_fields::{BoundaryHalfCells, ConvectionForm, DistributorShear, ViscousStress};
+    use crate::gas_fields::GasNumerics;
 
     fn settings(time_step: f64) -> GasSettings {
         GasSettings {
@@ -455,11 +455,7 @@ mod tests {
             pressure_tolerance: 1e-9,
             pressure_max_iterations: 1000,
             gravity: DVec3::ZERO,
-            convection: Convection::Upwind,
-            convection_form: ConvectionForm::Advective,
-            distributor_shear: DistributorShear::WallFunction,
-            viscous_stress: ViscousStress::Laplacian,
-            boundary_half_cells: BoundaryHalfCells::OneSided,
+            numerics: GasNumerics::default(),
         }
     }
 
@@ -576,7 +572,10 @@ mod tests {
         for w in [0.7, -0.7] {
             let [(_, upwind, _), (old, van_leer, s)] = [Convection::Upwind, Convection::VanLeer].map(|scheme| {
                 let s = GasSettings {
-                    convection: scheme,
+                    numerics: GasNumerics {
+                        convection: scheme,
+                        ..GasNumerics::default()
+                    },
                     ..settings(1e-3)
                 };
                 let mut gas = GasFields::new(g, w);

@@ -146,7 +146,7 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
             }
             0.25 * sum
         };
-        let gradient = match s.convection {
+        let gradient = match s.numerics.convection {
             Convection::Upwind if carrier > 0.0 => (here - minus) / h[b],
             Convection::Upwind => (plus - here) / h[b],
             scheme => scheme.derivative(carrier, [minus, here, plus], far[b], h[b]),
@@ -168,7 +168,7 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
         far,
     };
     let viscous = viscous_force(fields, s, &stencil);
-    let momentum_flux = match s.convection_form {
+    let momentum_flux = match s.numerics.convection_form {
         ConvectionForm::Advective => rho * eps * convection,
         ConvectionForm::Conservative => conservative_convection(fields, s, &stencil),
     };
@@ -286,7 +286,7 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
 mod tests {
     use super::*;
     use crate::convection::Convection;
-    use crate::gas_fields::{BoundaryHalfCells, ConvectionForm, DistributorShear, ViscousStress};
+    use crate::gas_fields::{DistributorShear, GasNumerics, ViscousStress};
     use glam::DVec3;
     use std::f64::consts::PI;
 
@@ -306,11 +306,10 @@ mod tests {
             pressure_tolerance: 1e-12,
             pressure_max_iterations: 100,
             gravity: DVec3::ZERO,
-            convection,
-            convection_form: ConvectionForm::Advective,
-            distributor_shear: DistributorShear::WallFunction,
-            viscous_stress: ViscousStress::Laplacian,
-            boundary_half_cells: BoundaryHalfCells::OneSided,
+            numerics: GasNumerics {
+                convection,
+                ..GasNumerics::default()
+            },
         };
         (GasFields::new(grid, 1.0), settings)
     }
@@ -406,11 +405,11 @@ mod tests {
                 pressure_tolerance: 1e-12,
                 pressure_max_iterations: 100,
                 gravity: DVec3::ZERO,
-                convection: Convection::Upwind,
-                convection_form: ConvectionForm::Advective,
-                distributor_shear: shear,
-                viscous_stress,
-                boundary_half_cells: BoundaryHalfCells::OneSided,
+                numerics: GasNumerics {
+                    distributor_shear: shear,
+                    viscous_stress,
+                    ..GasNumerics::default()
+                },
             };
             let mut gas = GasFields::new(grid, 0.0);
             for f in 0..gas.u.len() {

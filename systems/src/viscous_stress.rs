@@ -30,7 +30,7 @@ use crate::turbulence::TurbulenceFields;
 /// The viscous force density on the gas (N/m³) on the face of `stencil`, in the form
 /// [`GasSettings::viscous_stress`] chooses.
 pub(crate) fn viscous_force(fields: &GasFields, s: &GasSettings, stencil: &FaceStencil) -> f64 {
-    match s.viscous_stress {
+    match s.numerics.viscous_stress {
         ViscousStress::Laplacian => laplacian(fields, s, stencil),
         ViscousStress::Deviatoric => deviatoric(fields, s, stencil),
     }
@@ -168,7 +168,7 @@ fn eddy_face_viscosity(
             0.25 * (mu_t[cell(lo)] + mu_t[cell(hi)] + mu_t[cell(lo_across)] + mu_t[cell(hi_across)])
         } else if b == 2 && side > 0 {
             0.0
-        } else if b == 2 && s.distributor_shear == DistributorShear::Inflow {
+        } else if b == 2 && s.numerics.distributor_shear == DistributorShear::Inflow {
             0.5 * (mu_t[cell(lo)] + mu_t[cell(hi)])
         } else {
             0.5 * (t.wall_viscosity[cell(lo)][b] + t.wall_viscosity[cell(hi)][b]) - mu
@@ -179,9 +179,10 @@ fn eddy_face_viscosity(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::convection::Convection;
-    use crate::gas_fields::{BoundaryHalfCells, ConvectionForm};
-    use crate::manufactured::{interior_faces, interior_stencil, sampled_gas, velocity, velocity_gradient, void, void_gradient};
+    use crate::gas_fields::GasNumerics;
+    use crate::manufactured::{
+        compact_velocity, interior_faces, interior_stencil, sampled_gas, velocity, velocity_gradient, void, void_gradient,
+    };
     use crate::turbulence::{KEpsilonConstants, TurbulenceFields};
     use glam::DVec3;
 
@@ -194,11 +195,10 @@ mod tests {
             pressure_tolerance: 1e-12,
             pressure_max_iterations: 100,
             gravity: DVec3::ZERO,
-            convection: Convection::Upwind,
-            convection_form: ConvectionForm::Advective,
-            distributor_shear: DistributorShear::WallFunction,
-            viscous_stress,
-            boundary_half_cells: BoundaryHalfCells::OneSided,
+            numerics: GasNumerics {
+                viscous_stress,
+                ..GasNumerics::default()
+            },
         }
     }
 
@@ -264,14 +264,7 @@ mod tests {
     #[test]
     fn the_deviatoric_stress_only_moves_momentum() {
         let n = 12;
-        let bump = |x: DVec3| {
-            let inside = |t: f64| ((t - 0.5).abs() < 0.25).then(|| (4.0 * std::f64::consts::PI * (t - 0.25)).sin().powi(2));
-            match (inside(x.x), inside(x.y), inside(x.z)) {
-                (Some(a), Some(b), Some(c)) => a * b * c,
-                _ => 0.0,
-            }
-        };
-        let mut fields = sampled_gas(n, |x| [bump(x) * (1.0 + x.y), bump(x) * x.z.cos(), -2.0 * bump(x) * x.x], void);
+        let mut fields = sampled_gas(n, compact_velocity, void);
         let s = settings(ViscousStress::Deviatoric);
         let mut turbulence = TurbulenceFields::uniform(&fields.grid, 0.05, 0.5, &s, &KEpsilonConstants::default());
         for (c, mu_t) in turbulence.eddy_viscosity.iter_mut().enumerate() {
