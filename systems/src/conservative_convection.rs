@@ -51,23 +51,10 @@ pub(crate) fn conservative_convection(fields: &GasFields, s: &GasSettings, st: &
             [centre_momentum_flux(fields, s, a, st.lo), above]
         } else {
             [-1isize, 1].map(|side| {
-                let m = st.lo[b] + usize::from(side > 0);
-                let on_edge = |c: [usize; 3]| {
-                    let mut f = c;
-                    f[b] = m;
-                    fields.velocity_component(b)[fields.face_index(b, f)]
-                };
-                let across = st.lo[b] as isize + side;
-                let interior = (0..g.dims[b] as isize).contains(&across);
-                let eps = if interior {
-                    let (mut lo_across, mut hi_across) = (st.lo, st.hi);
-                    lo_across[b] = across as usize;
-                    hi_across[b] = across as usize;
-                    0.25 * (old(st.lo) + old(st.hi) + old(lo_across) + old(hi_across))
-                } else {
-                    0.5 * (old(st.lo) + old(st.hi))
-                };
-                let phi = eps * 0.5 * (on_edge(st.lo) + on_edge(st.hi));
+                let interior = st.across(fields, b, side).is_some();
+                let eps = st.edge_mean(fields, &fields.void_fraction_old, b, side);
+                let [in_lo, in_hi] = st.edge_velocities(fields, b, side);
+                let phi = eps * 0.5 * (in_lo + in_hi);
                 let value = if !interior {
                     // On a boundary: the boundary's own value, midway to the ghost.
                     0.5 * (st.here + if side > 0 { plus } else { minus })

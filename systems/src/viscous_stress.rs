@@ -79,8 +79,11 @@ fn deviatoric(fields: &GasFields, s: &GasSettings, st: &FaceStencil) -> f64 {
             ([void(st.lo), void(st.hi)], [normal_excess(fields, a, st.lo), above])
         } else {
             (
-                [-1, 1].map(|side| edge_void_fraction(fields, b, st.lo, st.hi, side)),
-                [-1, 1].map(|side| cross_gradient(fields, a, b, st.lo, st.hi, side)),
+                [-1, 1].map(|side| st.edge_mean(fields, &fields.void_fraction, b, side)),
+                [-1, 1].map(|side| {
+                    let [in_lo, in_hi] = st.edge_velocities(fields, b, side);
+                    (in_hi - in_lo) / h[a]
+                }),
             )
         };
         let below = eps[0] * mu_eff[0] * ((st.here - minus) / h[b] + transposed[0]);
@@ -102,37 +105,6 @@ fn normal_excess(fields: &GasFields, a: usize, c: [usize; 3]) -> f64 {
     };
     let divergence = difference(0) + difference(1) + difference(2);
     difference(a) - 2.0 / 3.0 * divergence
-}
-
-/// `∂_a u_b` on the edge across `b` (`side` −1 below, +1 above) of the control volume of the face
-/// between cells `lo` and `hi` along `a`: the difference of the two `b`-faces on the edge, one in
-/// each cell. Zero for a top face (zero gradient towards the outlet) and on a side wall (no flow
-/// through it).
-fn cross_gradient(fields: &GasFields, a: usize, b: usize, lo: [usize; 3], hi: [usize; 3], side: isize) -> f64 {
-    let m = lo[b] + usize::from(side > 0);
-    let on_edge = |c: [usize; 3]| {
-        let mut f = c;
-        f[b] = m;
-        fields.velocity_component(b)[fields.face_index(b, f)]
-    };
-    (on_edge(hi) - on_edge(lo)) / fields.grid.spacing[a]
-}
-
-/// Void fraction on the edge across `b` (`side` −1 below, +1 above) of the control volume of the
-/// face between cells `lo` and `hi`: the mean of the four cells around it, or of `lo` and `hi` on
-/// a boundary.
-fn edge_void_fraction(fields: &GasFields, b: usize, lo: [usize; 3], hi: [usize; 3], side: isize) -> f64 {
-    let g = &fields.grid;
-    let void = |c: [usize; 3]| fields.void_fraction[g.flat(c[0], c[1], c[2])];
-    let m = lo[b] as isize + side;
-    if (0..g.dims[b] as isize).contains(&m) {
-        let (mut lo_across, mut hi_across) = (lo, hi);
-        lo_across[b] = m as usize;
-        hi_across[b] = m as usize;
-        0.25 * (void(lo) + void(hi) + void(lo_across) + void(hi_across))
-    } else {
-        0.5 * (void(lo) + void(hi))
-    }
 }
 
 /// Eddy viscosity at the two flux locations, below and above along `b`, of the control volume
