@@ -28,4 +28,5 @@ pub mod simulation;
 pub mod stability;
 pub mod study;
 pub mod validate;
+pub mod validation;
 pub mod vtk;

@@ -84,6 +84,24 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Run validation cases (validation/NAME, or validation/ for all of them): make their runs,
+    /// continuing interrupted ones and skipping finished ones, check them against their
+    /// references and write results/NAME.md with the figures; fails when a check fails.
+    Validate {
+        /// Case folders, or folders of cases.
+        #[arg(required = true)]
+        cases: Vec<PathBuf>,
+        /// Folder of the runs, each case's in RUNS/NAME/ (long cases: keep it outside the work
+        /// tree, and give the same folder again to continue them).
+        #[arg(long, default_value = "out/validation")]
+        runs: PathBuf,
+        /// Folder of the reports (default: `results` beside each case folder).
+        #[arg(long)]
+        results: Option<PathBuf>,
+        /// Worker threads of each run (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Measure DEM throughput (particle-steps per second) from a scenario's initial state.
     Bench {
         /// Scenario file (RON); usually one that starts from a settled bed's checkpoint.
@@ -240,6 +258,37 @@ fn run(plan: RunPlan, scenario: &Path, out: Option<PathBuf>, resume: Option<&Pat
     Ok(())
 }
 
+/// `spheroflow validate`: every case named, one after another; SIGINT and SIGTERM stop the run
+/// going on with a checkpoint.
+fn validate_cases(paths: &[PathBuf], runs: PathBuf, results: Option<&Path>, threads_requested: Option<usize>) -> Result<()> {
+    let cases = spheroflow::validation::cases_named(paths)?;
+    let options = spheroflow::validation::CaseOptions {
+        runs,
+        threads: threads(threads_requested)?,
+        progress: std::io::stderr().is_terminal(),
+        stop: Some(watch_signals()?),
+    };
+    let mut failed = Vec::new();
+    for case in &cases {
+        let result = spheroflow::validation::validate_case(case, &options, results)?;
+        println!(
+            "{}: {} of {} checks pass; report {}",
+            result.name,
+            result.passed,
+            result.checks,
+            result.files[0].display()
+        );
+        if result.passed < result.checks {
+            failed.push(result.name);
+        }
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(anyhow::anyhow!("checks failed in {}", failed.join(", ")))
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -300,6 +349,12 @@ fn main() -> ExitCode {
                     }
                 })
         }
+        Command::Validate {
+            cases,
+            runs,
+            results,
+            threads: t,
+        } => validate_cases(&cases, runs, results.as_deref(), t),
         Command::Bench {
             scenario,
             set,

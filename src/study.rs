@@ -234,7 +234,8 @@ fn bed_checkpoint_from_case() -> PathBuf {
     Path::new("..").join(BED_FOLDER).join(FINAL_CHECKPOINT)
 }
 
-fn check_name(name: &str) -> Option<String> {
+/// Why `name` cannot name a run's folder, if it cannot.
+pub(crate) fn check_name(name: &str) -> Option<String> {
     if name.is_empty() {
         return Some("a case name cannot be empty".into());
     }
@@ -245,9 +246,6 @@ fn check_name(name: &str) -> Option<String> {
         return Some(format!(
             "case name `{name}` is not a safe folder name: use letters, digits, `_` and `-` only"
         ));
-    }
-    if name.eq_ignore_ascii_case(BED_FOLDER) {
-        return Some(format!("case name `{name}` is the folder of the bed: choose another"));
     }
     None
 }
@@ -276,6 +274,12 @@ impl Study {
         for case in &spec.cases {
             if let Some(message) = check_name(&case.name) {
                 return Err(study_error(message));
+            }
+            if case.name.eq_ignore_ascii_case(BED_FOLDER) {
+                return Err(study_error(format!(
+                    "case name `{}` is the folder of the bed: choose another",
+                    case.name
+                )));
             }
             if !seen.insert(case.name.to_ascii_lowercase()) {
                 return Err(study_error(format!(
@@ -406,7 +410,7 @@ fn prepare_case(study: &Path, base: &Scenario, case: CaseSpec, bed_checkpoint: &
 }
 
 /// Where a run folder stands.
-enum Status {
+pub(crate) enum Status {
     /// Finished, from the same scenario.
     Done(DoneMarker),
     /// Finished from another scenario.
@@ -417,7 +421,7 @@ enum Status {
 
 /// The state of a run folder whose scenario text hashes to `hash`; `needs_checkpoint`: a
 /// finished run also needs its `final.ckpt` (the bed's, which the cases start from).
-fn status(folder: &Path, hash: u64, needs_checkpoint: bool) -> Status {
+pub(crate) fn status(folder: &Path, hash: u64, needs_checkpoint: bool) -> Status {
     let Some(marker) = std::fs::read_to_string(folder.join(DONE_MARKER))
         .ok()
         .and_then(|text| ron::from_str::<DoneMarker>(&text).ok())
@@ -492,7 +496,7 @@ fn marker_of(summary: &RunSummary, plan_time_step: f64, scenario_hash: u64, bed_
 /// Run `plan` into `folder` and write its marker: with `may_resume`, continued from the
 /// folder's checkpoint when an interrupted run of the same scenario left one that is not past
 /// its end (see [`resume_point`]), else afresh in the cleared folder.
-fn run_into(
+pub(crate) fn run_into(
     plan: RunPlan,
     folder: &Path,
     options: RunOptions,

@@ -1,0 +1,68 @@
+//! A run of a validation case that has finished: its plan, its folder and what it wrote, read
+//! back for the checks.
+
+use crate::checkpoint::Checkpoint;
+use crate::run::FINAL_CHECKPOINT;
+use crate::sample::Sample;
+use crate::sample_file::{SAMPLES_FILE, SampleReader};
+use crate::simulation::Simulation;
+use crate::study::DoneMarker;
+use crate::validate::RunPlan;
+use anyhow::{Context, Result, bail};
+use std::path::PathBuf;
+
+/// A finished run.
+#[derive(Clone, Debug)]
+pub struct FinishedRun {
+    /// Its name in the case.
+    pub name: String,
+    /// Its output folder.
+    pub folder: PathBuf,
+    /// The plan it ran.
+    pub plan: RunPlan,
+    /// What its marker records.
+    pub marker: DoneMarker,
+}
+
+impl FinishedRun {
+    /// The final state, rebuilt from `final.ckpt` on one thread.
+    pub fn final_state(&self) -> Result<Simulation> {
+        let path = self.folder.join(FINAL_CHECKPOINT);
+        let checkpoint = Checkpoint::read(&path).with_context(|| format!("run {}", self.name))?;
+        Simulation::resume(self.plan.clone(), checkpoint, &path, 1)
+            .with_context(|| format!("run {}: cannot rebuild its final state", self.name))
+    }
+
+    /// The column `name` of `log.csv` against its `time_s` column, in order of time.
+    pub fn log_series(&self, name: &str) -> Result<Vec<(f64, f64)>> {
+        let path = self.folder.join(crate::run_outputs::LOG_FILE);
+        let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+        let find = |column: &str| {
+            header
+                .iter()
+                .position(|c| *c == column)
+                .with_context(|| format!("{} has no column `{column}`", path.display()))
+        };
+        let (time, value) = (find("time_s")?, find(name)?);
+        let mut series = Vec::new();
+        for (row, line) in lines.enumerate() {
+            let fields: Vec<&str> = line.split(',').collect();
+            let number = |i: usize| fields.get(i).and_then(|f| f.parse::<f64>().ok());
+            match (number(time), number(value)) {
+                (Some(t), Some(v)) => series.push((t, v)),
+                _ => bail!("{}: row {} has no number in `time_s` or `{name}`", path.display(), row + 2),
+            }
+        }
+        Ok(series)
+    }
+
+    /// Every sample of `samples.bin`, in order of time.
+    pub fn samples(&self) -> Result<Vec<Sample>> {
+        let path = self.folder.join(SAMPLES_FILE);
+        let reader = SampleReader::open(&path).with_context(|| format!("run {} (does its scenario set output.sampling?)", self.name))?;
+        let samples = reader.samples(0..reader.times().len())?;
+        samples.map(|s| s.map_err(anyhow::Error::from)).collect()
+    }
+}
