@@ -15,6 +15,7 @@ pub mod insertion;
 pub mod key_settings;
 pub mod parse;
 pub mod plot;
+pub mod render;
 pub mod resume;
 pub mod ron_patch;
 pub mod run;

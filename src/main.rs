@@ -102,6 +102,31 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Draw the bed of a run as a PNG: rods as capsules in depth order, coloured by orientation
+    /// or vertical velocity, one panel per moment (several --time values make a strip).
+    Render {
+        /// Output folder of the run.
+        run_dir: PathBuf,
+        /// Moments to draw (s), comma-separated: the nearest samples (or VTK frames without
+        /// samples). Default: the last one.
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true, conflicts_with = "frame")]
+        time: Vec<f64>,
+        /// VTK frames to draw, by index in particles.pvd from 0, comma-separated.
+        #[arg(long, value_delimiter = ',')]
+        frame: Vec<usize>,
+        /// What colours a rod.
+        #[arg(long, value_enum, default_value = "orientation")]
+        colour: spheroflow::render::Colouring,
+        /// The view: along y (xz), along x (yz), or isometric.
+        #[arg(long, value_enum, default_value = "xz")]
+        view: spheroflow::render::capsules::View,
+        /// Highest z shown (m; default: a little above the highest rod).
+        #[arg(long, allow_negative_numbers = true)]
+        top: Option<f64>,
+        /// The PNG file (default: RUN_DIR/render_<view>_<colour>_t<time>.png).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Measure DEM throughput (particle-steps per second) from a scenario's initial state.
     Bench {
         /// Scenario file (RON); usually one that starts from a settled bed's checkpoint.
@@ -348,6 +373,31 @@ fn main() -> ExitCode {
                         ))
                     }
                 })
+        }
+        Command::Render {
+            run_dir,
+            time,
+            frame,
+            colour,
+            view,
+            top,
+            out,
+        } => {
+            let moments = if !frame.is_empty() {
+                spheroflow::render::frames::Moments::Frames(frame)
+            } else if !time.is_empty() {
+                spheroflow::render::frames::Moments::Times(time)
+            } else {
+                spheroflow::render::frames::Moments::Last
+            };
+            let options = spheroflow::render::RenderOptions {
+                moments,
+                colouring: colour,
+                view,
+                top,
+                out,
+            };
+            spheroflow::render::render(&run_dir, &options).map(|file| println!("wrote {}", file.display()))
         }
         Command::Validate {
             cases,

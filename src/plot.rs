@@ -25,7 +25,7 @@ pub const HEIGHT: u32 = 800;
 
 /// The family name the embedded font is registered under, also the one `plotters` asks for by
 /// default.
-const FONT_FAMILY: &str = "sans-serif";
+pub(crate) const FONT_FAMILY: &str = "sans-serif";
 /// The embedded font: DejaVu Sans (Bitstream Vera licence, see `assets/fonts/LICENSE`).
 const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 /// Width of the legend column at the right of the figure (pixels).
@@ -111,7 +111,7 @@ pub struct LineFamily {
 }
 
 /// Register the embedded font with `plotters` once per process; false if it cannot be read.
-fn font_registered() -> bool {
+pub(crate) fn font_registered() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     *REGISTERED.get_or_init(|| plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, FONT).is_ok())
 }
@@ -137,7 +137,7 @@ impl YAxis {
 /// A tick label for `v` on an axis whose labels differ by about `scale` (its span on a linear
 /// axis, the value itself on a logarithmic one): four significant digits of `scale`, without
 /// trailing zeros, and 0 for the rounding noise of a tick meant to be 0.
-fn tick(v: f64, scale: f64) -> String {
+pub(crate) fn tick(v: f64, scale: f64) -> String {
     if v == 0.0 || v.abs() < 1e-9 * scale {
         return "0".into();
     }
@@ -164,7 +164,7 @@ fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>, png::Encod
 
 /// Draw a `width` × `height` RGB picture with `draw` (on white) and write it to `file` as PNG,
 /// atomically.
-fn render(file: &Path, width: u32, height: u32, draw: impl FnOnce(&mut [u8]) -> Result<(), String>) -> Result<(), PlotError> {
+pub(crate) fn render(file: &Path, width: u32, height: u32, draw: impl FnOnce(&mut [u8]) -> Result<(), String>) -> Result<(), PlotError> {
     let mut rgb = vec![255u8; (width * height * 3) as usize];
     draw(&mut rgb).map_err(|message| PlotError::Draw {
         file: file.to_owned(),

@@ -1,0 +1,193 @@
+//! The bed at chosen moments of a run, read from what the run wrote: its samples
+//! (`samples.bin`, every sampled moment) or its VTK frames (`particles.pvd` and the `.vtp` files
+//! it lists).
+
+use crate::sample::{ParticleSample, Sample};
+use crate::sample_file::{SAMPLES_FILE, SampleReader};
+use anyhow::{Context, Result, bail};
+use glam::Vec3;
+use std::path::{Path, PathBuf};
+
+/// The particle collection a run writes.
+const COLLECTION: &str = "particles.pvd";
+
+/// Which moments to draw.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Moments {
+    /// The sampled moments (or, without samples, the frames) nearest these times (s).
+    Times(Vec<f64>),
+    /// These VTK frames, by their index in `particles.pvd` from 0.
+    Frames(Vec<usize>),
+    /// The last sample, or without samples the last frame.
+    Last,
+}
+
+/// The frames `particles.pvd` lists: time and file.
+fn frames(run: &Path) -> Result<Vec<(f64, PathBuf)>> {
+    let path = run.join(COLLECTION);
+    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let attribute = |line: &str, name: &str| {
+        let start = line.find(&format!("{name}=\""))? + name.len() + 2;
+        let end = start + line[start..].find('"')?;
+        Some(line[start..end].to_string())
+    };
+    text.lines()
+        .filter(|l| l.contains("<DataSet"))
+        .map(|l| {
+            let time = attribute(l, "timestep").and_then(|t| t.parse::<f64>().ok());
+            let file = attribute(l, "file");
+            match (time, file) {
+                (Some(t), Some(f)) => Ok((t, run.join(f))),
+                _ => bail!("{}: a DataSet line without a timestep or file: {l}", path.display()),
+            }
+        })
+        .collect()
+}
+
+/// The `n` vectors of the DataArray named `name` in a `.vtp` file's text.
+fn vectors(text: &str, name: &str, n: usize, file: &Path) -> Result<Vec<Vec3>> {
+    let tag = format!("Name=\"{name}\"");
+    let start = text
+        .find(&tag)
+        .with_context(|| format!("{} has no array `{name}`", file.display()))?;
+    let body_start = start + text[start..].find('>').context("an unterminated tag")? + 1;
+    let body_end = body_start + text[body_start..].find("</DataArray>").context("an unterminated array")?;
+    let numbers: Vec<f32> = text[body_start..body_end]
+        .split_ascii_whitespace()
+        .map(|v| v.parse::<f32>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("{}: array `{name}` holds something that is not a number", file.display()))?;
+    if numbers.len() != 3 * n {
+        bail!("{}: array `{name}` holds {} numbers, not 3 × {n}", file.display(), numbers.len());
+    }
+    Ok(numbers.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect())
+}
+
+/// The bed in one `.vtp` frame of time `time`.
+fn read_frame(time: f64, file: &Path) -> Result<Sample> {
+    let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {}", file.display()))?;
+    let count = text
+        .find("NumberOfPoints=\"")
+        .and_then(|i| text[i + 16..].split('"').next()?.parse::<usize>().ok())
+        .with_context(|| format!("{} has no NumberOfPoints", file.display()))?;
+    let position = vectors(&text, "position", count, file)?;
+    let axis = vectors(&text, "axis", count, file)?;
+    let velocity = vectors(&text, "velocity", count, file)?;
+    Ok(Sample {
+        time,
+        pressure_drop: None,
+        particles: (0..count)
+            .map(|k| ParticleSample {
+                position: position[k],
+                axis: axis[k],
+                velocity: velocity[k],
+                angular_momentum: Vec3::ZERO,
+            })
+            .collect(),
+    })
+}
+
+/// The index of the entry of `times` nearest `t`, if `t` lies within their span widened by half
+/// the mean spacing.
+fn nearest(times: &[f64], t: f64) -> Option<usize> {
+    let (first, last) = (*times.first()?, *times.last()?);
+    let half = if times.len() > 1 {
+        0.5 * (last - first) / (times.len() - 1) as f64
+    } else {
+        0.0
+    };
+    if !(t >= first - half && t <= last + half) {
+        return None;
+    }
+    (0..times.len()).min_by(|&i, &j| (times[i] - t).abs().total_cmp(&(times[j] - t).abs()))
+}
+
+/// The bed at `moments` of the run in `run`; refuses a time outside the run's samples or frames
+/// and a frame the run did not write, naming what there is.
+pub fn read(run: &Path, moments: &Moments) -> Result<Vec<Sample>> {
+    if !run.is_dir() {
+        bail!("{} is not a run folder", run.display());
+    }
+    let samples = run.join(SAMPLES_FILE);
+    let use_samples = samples.is_file() && !matches!(moments, Moments::Frames(_));
+    if use_samples {
+        let reader = SampleReader::open(&samples)?;
+        let times = reader.times().to_vec();
+        let indices: Vec<usize> = match moments {
+            Moments::Times(ts) => ts
+                .iter()
+                .map(|&t| {
+                    nearest(&times, t).with_context(|| {
+                        format!(
+                            "--time {t}: outside the run's samples ({} to {} s, {} of them)",
+                            times.first().copied().unwrap_or(f64::NAN),
+                            times.last().copied().unwrap_or(f64::NAN),
+                            times.len()
+                        )
+                    })
+                })
+                .collect::<Result<_>>()?,
+            Moments::Last if !times.is_empty() => vec![times.len() - 1],
+            _ => bail!("{} holds no samples", samples.display()),
+        };
+        return indices
+            .into_iter()
+            .map(|i| {
+                reader
+                    .samples(i..i + 1)?
+                    .next()
+                    .context("the sample vanished")?
+                    .map_err(anyhow::Error::from)
+            })
+            .collect();
+    }
+    let frames = frames(run).with_context(|| format!("{} has neither samples ({SAMPLES_FILE}) nor VTK frames", run.display()))?;
+    let times: Vec<f64> = frames.iter().map(|f| f.0).collect();
+    let indices: Vec<usize> = match moments {
+        Moments::Frames(ks) => ks
+            .iter()
+            .map(|&k| {
+                if k < frames.len() {
+                    Ok(k)
+                } else {
+                    bail!(
+                        "--frame {k}: the run wrote {} frames (0 to {})",
+                        frames.len(),
+                        frames.len().saturating_sub(1)
+                    )
+                }
+            })
+            .collect::<Result<_>>()?,
+        Moments::Times(ts) => ts
+            .iter()
+            .map(|&t| {
+                nearest(&times, t).with_context(|| {
+                    format!(
+                        "--time {t}: outside the run's frames ({} to {} s)",
+                        times.first().copied().unwrap_or(f64::NAN),
+                        times.last().copied().unwrap_or(f64::NAN)
+                    )
+                })
+            })
+            .collect::<Result<_>>()?,
+        Moments::Last if !frames.is_empty() => vec![frames.len() - 1],
+        Moments::Last => bail!("{} lists no frames", run.join(COLLECTION).display()),
+    };
+    indices.into_iter().map(|k| read_frame(frames[k].0, &frames[k].1)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The nearest time, with the span widened by half a spacing and nothing beyond.
+    #[test]
+    fn nearest_times() {
+        let times = [1.0, 1.1, 1.2];
+        assert_eq!(nearest(&times, 1.14), Some(1));
+        assert_eq!(nearest(&times, 1.249), Some(2));
+        assert_eq!(nearest(&times, 1.26), None);
+        assert_eq!(nearest(&times, 0.94), None);
+        assert_eq!(nearest(&[], 1.0), None);
+    }
+}
