@@ -7,6 +7,7 @@
 //! same code a run with sampling runs as it goes, so both give the same files.
 
 use crate::analysis::AnalysisError;
+use crate::analysis::block_means::BlockSummaries;
 use crate::analysis::grid::AnalysisGrid;
 use crate::analysis::run_analysis::{AnalysisOptions, RunAnalysis};
 use crate::error::ScenarioError;
@@ -96,6 +97,28 @@ pub enum AnalyzeError {
         interval: f64,
     },
     /// The run's scenario (for its grid) is missing or unreadable.
+    /// `--block` is not a positive length of time.
+    #[error("--block {value}: must be a time > 0 in seconds")]
+    Block {
+        /// The value given.
+        value: f64,
+    },
+    /// The window holds fewer than two blocks.
+    #[error("--block {block} s: the window spans {span} s, fewer than two blocks")]
+    TooFewBlocks {
+        /// The block length (s).
+        block: f64,
+        /// The window's span (s).
+        span: f64,
+    },
+    /// A block file could not be written.
+    #[error("cannot write {}", file.display())]
+    Write {
+        /// The file.
+        file: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
     #[error("cannot read the run's scenario")]
     Scenario(#[from] ScenarioError),
     /// The analyses could not be set up or written.
@@ -164,7 +187,10 @@ pub fn select(reader: &SampleReader, window: Window) -> Result<Range<usize>, Ana
 
 /// `spheroflow analyze`: open `run_dir/samples.bin`, check `window` against its samples and
 /// stream the samples in it through the analyses into `run_dir/analysis/`.
-pub fn analyze(run_dir: &Path, window: Window, cell_size: Option<f64>) -> Result<AnalysisReport, AnalyzeError> {
+pub fn analyze(run_dir: &Path, window: Window, cell_size: Option<f64>, block: Option<f64>) -> Result<AnalysisReport, AnalyzeError> {
+    if let Some(value) = block.filter(|b| !(*b > 0.0 && b.is_finite())) {
+        return Err(AnalyzeError::Block { value });
+    }
     if !run_dir.is_dir() {
         return Err(AnalyzeError::NoRunFolder {
             dir: run_dir.to_path_buf(),
@@ -180,9 +206,12 @@ pub fn analyze(run_dir: &Path, window: Window, cell_size: Option<f64>) -> Result
     let range = select(&reader, window)?;
     let span = (reader.times()[range.start], reader.times()[range.end - 1]);
     let (analysis, failure) = analysis_of(run_dir, cell_size, &reader, range.clone())?;
-    let files = analysis.write(&run_dir.join(ANALYSIS_DIR), &run_name(run_dir))?;
+    let mut files = analysis.write(&run_dir.join(ANALYSIS_DIR), &run_name(run_dir))?;
     if let Some(e) = failure {
         return Err(e.into());
+    }
+    if let Some(block) = block {
+        files.extend(write_blocks(run_dir, cell_size, &reader, range.clone(), block)?);
     }
     Ok(AnalysisReport {
         samples: range.len(),
@@ -190,6 +219,55 @@ pub fn analyze(run_dir: &Path, window: Window, cell_size: Option<f64>) -> Result
         files,
         incomplete_tail: reader.incomplete_tail().cloned(),
     })
+}
+
+/// The analyses of each whole block of `block` seconds of the samples `range` (block `k` holds
+/// the samples at `t_0 + k block ≤ t < t_0 + (k + 1) block`, `t_0` the first sample's time; a
+/// last block the samples do not fill is left out), written as `blocks.csv` and `blocks.md`
+/// ([`BlockSummaries`]); at least two blocks are needed.
+fn write_blocks(
+    run_dir: &Path,
+    cell_size: Option<f64>,
+    reader: &SampleReader,
+    range: Range<usize>,
+    block: f64,
+) -> Result<Vec<PathBuf>, AnalyzeError> {
+    let times = &reader.times()[range.clone()];
+    let (first, last) = (times[0], times[times.len() - 1]);
+    let interval = reader.header().interval;
+    let slack = 0.5 * reader.header().time_step;
+    let whole = ((last - first + interval) / block + 1e-9).floor() as usize;
+    if whole < 2 {
+        return Err(AnalyzeError::TooFewBlocks {
+            block,
+            span: last - first + interval,
+        });
+    }
+    let mut blocks = Vec::with_capacity(whole);
+    for k in 0..whole {
+        let (t0, t1) = (first + k as f64 * block, first + (k + 1) as f64 * block);
+        let start = range.start + times.partition_point(|&t| t < t0 - slack);
+        let end = range.start + times.partition_point(|&t| t < t1 - slack);
+        let (analysis, failure) = analysis_of(run_dir, cell_size, reader, start..end)?;
+        if let Some(e) = failure {
+            return Err(e.into());
+        }
+        blocks.push((t0, t1, analysis.summary()));
+    }
+    let blocks = BlockSummaries { blocks };
+    let name = run_name(run_dir);
+    let dir = run_dir.join(ANALYSIS_DIR);
+    let written = [
+        (dir.join("blocks.csv"), blocks.csv(&name)),
+        (dir.join("blocks.md"), blocks.markdown(&name)),
+    ];
+    for (file, text) in &written {
+        crate::atomic::write_atomic(file, text.as_bytes()).map_err(|source| AnalyzeError::Write {
+            file: file.clone(),
+            source,
+        })?;
+    }
+    Ok(written.into_iter().map(|(f, _)| f).collect())
 }
 
 /// The analyses of the samples `range` of `reader`, streamed, on the grid of the `scenario.ron`

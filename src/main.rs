@@ -68,6 +68,10 @@ enum Command {
         /// Cell size of the analysis grid (m; default: the run's gas cells, needed without gas).
         #[arg(long, allow_negative_numbers = true)]
         cell_size: Option<f64>,
+        /// Also analyse consecutive blocks of this many seconds of the window, into
+        /// analysis/blocks.csv and blocks.md: each summary number's mean ± standard error.
+        #[arg(long, allow_negative_numbers = true)]
+        block: Option<f64>,
     },
     /// Run a study: make its shared bed once, then run its cases from it (skipping the runs that
     /// finished before) and write summary.csv and summary.md.
@@ -334,7 +338,8 @@ fn main() -> ExitCode {
             from,
             to,
             cell_size,
-        } => spheroflow::analyze::analyze(&run_dir, spheroflow::analyze::Window { from, to }, cell_size)
+            block,
+        } => spheroflow::analyze::analyze(&run_dir, spheroflow::analyze::Window { from, to }, cell_size, block)
             .map_err(anyhow::Error::from)
             .map(|report| {
                 if let Some(tail) = &report.incomplete_tail {

@@ -174,6 +174,32 @@ fn a_run_samples_at_its_steps_and_the_file_holds_the_samples_of_the_run() {
         let want = format!("{},{},{}", sample.time, f64::from(highest), sample.pressure_drop.unwrap());
         assert_eq!(*line, want);
     }
+
+    // Blocks of two samples' length: the six samples make three blocks of two each, and since
+    // the blocks hold equal counts and cover the window, the mean over the blocks of each block's
+    // mean Δp is the whole window's mean Δp.
+    let (ok, _, stderr) = spheroflow(&["analyze", out.to_str().unwrap(), "--block", &(2.0 * INTERVAL).to_string()]);
+    assert!(ok, "analyze --block failed: {stderr}");
+    let column = |text: &str, name: &str| -> Vec<f64> {
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let k = header.iter().position(|h| *h == name).unwrap();
+        lines.map(|l| l.split(',').nth(k).unwrap().parse().unwrap()).collect()
+    };
+    let blocks = std::fs::read_to_string(analysis.join("blocks.csv")).unwrap();
+    assert_eq!(column(&blocks, "samples"), [2.0, 2.0, 2.0], "{blocks}");
+    let whole = column(
+        &std::fs::read_to_string(analysis.join("summary.csv")).unwrap(),
+        "mean_pressure_drop_pa",
+    )[0];
+    let means = column(&blocks, "mean_pressure_drop_pa");
+    let mean_of_blocks = means.iter().sum::<f64>() / 3.0;
+    assert!(
+        (mean_of_blocks - whole).abs() <= 1e-12 * whole.abs(),
+        "{mean_of_blocks} against {whole}"
+    );
+    let (ok, _, stderr) = spheroflow(&["analyze", out.to_str().unwrap(), "--block", "1.0"]);
+    assert!(!ok && stderr.contains("fewer than two blocks"), "{stderr}");
 }
 
 /// The CSV files of a folder, by name, with their bytes, sorted by name.

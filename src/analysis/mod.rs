@@ -4,6 +4,7 @@
 //! summary of a study ([`study_analysis::StudyAnalysis`]).
 
 pub mod angular_momentum_map;
+pub mod block_means;
 pub mod grid;
 pub mod mid_bed_speed;
 pub mod occupancy;

@@ -1,0 +1,81 @@
+//! The scatter of a run's summary numbers between windows: the analyses made again over
+//! consecutive blocks of equal length, and each number's mean over the blocks with its standard
+//! error `s / √n` (`s` the standard deviation of the `n` block values). Two cases differ by more
+//! than their scatter when their block means differ by more than twice the combined error
+//! `√(e_a² + e_b²)`. Blocks much longer than the bed's correlation time (the bubbling period)
+//! make the block values close to independent, which the error assumes.
+
+use super::csv_number;
+use super::run_analysis::{RunSummary, SUMMARY_HEADER};
+use std::fmt::Write as _;
+
+/// The summaries of consecutive blocks of one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlockSummaries {
+    /// Each block's start and end time (s) and summary.
+    pub blocks: Vec<(f64, f64, RunSummary)>,
+}
+
+/// The numbers of a summary that the blocks give a scatter for: name, unit, value.
+fn quantities(s: &RunSummary) -> [(&'static str, &'static str, f64); 6] {
+    [
+        ("mean bed height", "m", s.mean_bed_height),
+        ("mean Δp", "Pa", s.mean_pressure_drop),
+        ("mid-bed ⟨|v_z|⟩", "m/s", s.mid_bed_speed),
+        ("|u_z| > 0.9", "", s.fraction_along),
+        ("|u_z| < 0.1", "", s.fraction_across),
+        ("⟨|I ω|⟩", "kg m²/s", s.mean_angular_momentum),
+    ]
+}
+
+/// Mean and standard error `s / √n` of `values` (NaN error below two values).
+pub fn mean_and_error(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let variance = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0);
+    (mean, (variance / n).sqrt())
+}
+
+impl BlockSummaries {
+    /// The blocks as CSV: `block_start_s,block_end_s` then the summary's columns, one row per
+    /// block.
+    pub fn csv(&self, name: &str) -> String {
+        let mut out = format!("block_start_s,block_end_s,{SUMMARY_HEADER}\n");
+        for (start, end, summary) in &self.blocks {
+            let _ = write!(out, "{},{},{}", csv_number(*start), csv_number(*end), summary.csv_row(name));
+        }
+        out
+    }
+
+    /// Each number's mean over the blocks ± its standard error, as a Markdown table.
+    pub fn markdown(&self, name: &str) -> String {
+        let mut out = format!(
+            "# Block means of {name}\n\n{} blocks of {:.3} s from t = {} s; each number: the mean over the blocks ± its standard error s/√n.\n\n| quantity | mean ± error | unit |\n|---|---|---|\n",
+            self.blocks.len(),
+            self.blocks.first().map_or(0.0, |b| b.1 - b.0),
+            self.blocks.first().map_or(0.0, |b| b.0)
+        );
+        let Some((_, _, first)) = self.blocks.first() else {
+            return out;
+        };
+        for (k, (label, unit, _)) in quantities(first).iter().enumerate() {
+            let values: Vec<f64> = self.blocks.iter().map(|b| quantities(&b.2)[k].2).collect();
+            let (mean, error) = mean_and_error(&values);
+            let _ = writeln!(out, "| {} | {mean:.5e} ± {error:.2e} | {unit} |", label.replace('|', "\\|"));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The standard error of 1, 2, 3: s = 1, so 1/√3.
+    #[test]
+    fn standard_error() {
+        let (mean, error) = mean_and_error(&[1.0, 2.0, 3.0]);
+        assert_eq!(mean, 2.0);
+        assert!((error - 1.0 / 3f64.sqrt()).abs() < 1e-15);
+    }
+}
