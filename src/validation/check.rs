@@ -2,9 +2,9 @@
 //! check found.
 
 use super::finished_run::FinishedRun;
+use super::outcome::CheckOutcome;
 use super::pressure_drop::{BubblingPeriod, MeanPressureDrop};
 use super::terminal_velocity::{Broadside, TerminalVelocity};
-use crate::plot::LineFamily;
 use anyhow::Result;
 use serde::Deserialize;
 
@@ -19,29 +19,6 @@ pub enum Check {
     MeanPressureDrop(MeanPressureDrop),
     /// The dominant period of the pressure drop against a reference period.
     BubblingPeriod(BubblingPeriod),
-}
-
-/// What a check found.
-#[derive(Clone, Debug)]
-pub struct CheckOutcome {
-    /// The quantity checked, e.g. `terminal slip at α = 45°`.
-    pub quantity: String,
-    /// The run it was read from.
-    pub run: String,
-    /// The measured value, with its unit and statistical error where there is one.
-    pub measured: String,
-    /// The reference value.
-    pub reference: String,
-    /// The tolerance, as stated in the case.
-    pub tolerance: String,
-    /// Whether the measured value lies within the tolerance of the reference.
-    pub pass: bool,
-    /// Where the reference comes from.
-    pub source: String,
-    /// Further numbers worth reading beside the verdict.
-    pub notes: Vec<String>,
-    /// Figures, by file stem.
-    pub figures: Vec<(String, LineFamily)>,
 }
 
 impl Check {

@@ -10,6 +10,7 @@
 pub mod case;
 pub mod check;
 pub mod finished_run;
+pub mod outcome;
 pub mod pressure_drop;
 pub mod report;
 pub mod terminal_velocity;

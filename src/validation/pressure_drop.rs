@@ -13,8 +13,8 @@
 //! window ([`dominant_period`]), against the reference period, resolved to `P² / T` for a
 //! window `T`.
 
-use super::check::CheckOutcome;
 use super::finished_run::FinishedRun;
+use super::outcome::CheckOutcome;
 use crate::analysis::time_series::dominant_period;
 use crate::plot::{Curve, LineFamily};
 use anyhow::{Result, bail};

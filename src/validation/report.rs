@@ -2,8 +2,8 @@
 //! verdict and its reference's source, and the figures as `RESULTS/NAME/*.png`.
 
 use super::case::ValidationCase;
-use super::check::CheckOutcome;
 use super::finished_run::FinishedRun;
+use super::outcome::CheckOutcome;
 use crate::atomic::write_atomic;
 use anyhow::{Context, Result};
 use std::fmt::Write as _;

@@ -21,8 +21,8 @@
 //! the same amplitude `A` under the fit's torque at the rod's slip:
 //! `P = 4 ∫₀^A dθ / √(2 (V(A) − V(θ)) / I_t)`, `V(θ) = ∫₀^θ T` ([`swing_period`]).
 
-use super::check::CheckOutcome;
 use super::finished_run::FinishedRun;
+use super::outcome::CheckOutcome;
 use crate::plot::{Curve, LineFamily};
 use crate::sample::Sample;
 use anyhow::{Context, Result, bail};
