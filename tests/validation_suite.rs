@@ -144,3 +144,63 @@ fn every_case_of_the_suite_loads() {
     let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
     assert_eq!(names, ["fluidised_bed", "terminal_velocity"]);
 }
+
+/// A run `from` another starts from that run's final state: the second run's first sample is the
+/// first run's last, bit for bit, and its marker records the state it started from; run again,
+/// both are skipped.
+#[test]
+fn a_run_from_another_starts_from_its_final_state() {
+    use spheroflow::sample_file::SampleReader;
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("chain");
+    std::fs::create_dir_all(&case).unwrap();
+    std::fs::write(
+        case.join("fall.ron"),
+        r#"Scenario(
+    domain: DomainSpec(size: (0.03, 0.03, 0.06)),
+    particles: ParticleSpec(shape: Spherocylinder(length: 0.012, diameter: 0.003), density: 1395.0,
+        creation: Explicit(particles: [ExplicitParticle(position: (0.015, 0.015, 0.03), axis: (1.0, 0.0, 1.0), angular_velocity: (0.0, 5.0, 0.0))])),
+    contact: ContactSpec(restitution: 0.5, friction: 0.3),
+    wall_contact: ContactSpec(restitution: 0.5, friction: 0.3),
+    time_step: 1.0e-5,
+    end_time: 2.0e-3,
+    output: OutputSpec(log_interval: 1.0e-3, sampling: Some(SamplingSpec(interval: 1.0e-3, start: 0.0))),
+)"#,
+    )
+    .unwrap();
+    std::fs::write(
+        case.join("case.ron"),
+        r#"Validation(title: "chain", about: "two runs, the second from the first",
+    runs: [Run(name: "first", scenario: "fall.ron"), Run(name: "second", scenario: "fall.ron", from: Some("first"))],
+    checks: [TerminalVelocity((run: "second", tolerance: 0.01, source: "not evaluated here"))])"#,
+    )
+    .unwrap();
+    let loaded = spheroflow::validation::ValidationCase::load(&case).unwrap();
+    let options = spheroflow::validation::CaseOptions {
+        runs: dir.path().join("runs"),
+        threads: 1,
+        progress: false,
+        stop: None,
+    };
+    let runs = spheroflow::validation::run_case(&loaded, &options).unwrap();
+    let (first, second) = (&runs[0], &runs[1]);
+    assert_eq!(second.marker.bed_state_hash, Some(first.marker.state_hash));
+    let last_of_first = {
+        let reader = SampleReader::open(&first.folder.join("samples.bin")).unwrap();
+        let n = reader.times().len();
+        reader.samples(n - 1..n).unwrap().next().unwrap().unwrap()
+    };
+    let first_of_second = SampleReader::open(&second.folder.join("samples.bin"))
+        .unwrap()
+        .samples(0..1)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap();
+    assert_eq!(
+        first_of_second.particles, last_of_first.particles,
+        "the second run did not start where the first ended"
+    );
+    let again = spheroflow::validation::run_case(&loaded, &options).unwrap();
+    assert_eq!(again[1].marker, second.marker, "a finished run was made again");
+}
