@@ -142,7 +142,7 @@ fn every_case_of_the_suite_loads() {
     let suite = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation");
     let cases = spheroflow::validation::cases_named(&[suite]).expect("every case loads");
     let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
-    assert_eq!(names, ["fluidised_bed", "terminal_velocity"]);
+    assert_eq!(names, ["fluidised_bed", "minimum_fluidisation", "terminal_velocity"]);
 }
 
 /// A run `from` another starts from that run's final state: the second run's first sample is the
@@ -203,4 +203,52 @@ fn a_run_from_another_starts_from_its_final_state() {
     );
     let again = spheroflow::validation::run_case(&loaded, &options).unwrap();
     assert_eq!(again[1].marker, second.marker, "a finished run was made again");
+}
+
+/// The sweep check reads every run of a chain of inflow steps, in order: a 60-rod bed settled,
+/// then held at 0.5, 4 and 0.5 m/s for 0.06 s each (too short for a steady bed: this tests the
+/// harness, the physics is the long case's). Its points are the steps' velocities, in the order
+/// run, with their mean Δp less the gas column, which is larger at 4 m/s than at 0.5 m/s.
+#[test]
+fn a_sweep_check_reads_its_chain_of_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("sweep");
+    std::fs::create_dir_all(&case).unwrap();
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/study");
+    let (bed, base) = (study.join("bed_mini.ron"), study.join("case_mini.ron"));
+    let step = |name: &str, from: &str, u: f64| {
+        format!(
+            r#"Run(name: "{name}", scenario: "{}", from: Some("{from}"), set: {{"gas.inflow_velocity": "{u}", "end_time": "0.06", "output.vtk_interval": "None"}})"#,
+            base.display()
+        )
+    };
+    std::fs::write(
+        case.join("case.ron"),
+        format!(
+            r#"Validation(title: "sweep", about: "a short sweep",
+    runs: [Run(name: "bed", scenario: "{}"), {}, {}, {}],
+    checks: [MinimumFluidisation((runs: ["up_050", "up_400", "down_050"], from: 0.03, reference: 1.0, tolerance: 0.5, source: "none"))])"#,
+            bed.display(),
+            step("up_050", "bed", 0.5),
+            step("up_400", "up_050", 4.0),
+            step("down_050", "up_400", 0.5)
+        ),
+    )
+    .unwrap();
+    let loaded = spheroflow::validation::ValidationCase::load(&case).unwrap();
+    let options = spheroflow::validation::CaseOptions {
+        runs: dir.path().join("runs"),
+        threads: 1,
+        progress: false,
+        stop: None,
+    };
+    let runs = spheroflow::validation::run_case(&loaded, &options).unwrap();
+    let read: Vec<_> = runs[1..].iter().collect();
+    let outcome = loaded.spec.checks[0].evaluate(&read).unwrap();
+    let points = outcome.notes.iter().find(|n| n.starts_with("points")).unwrap();
+    let values: Vec<f64> = points.split(['(', ',', ')']).filter_map(|t| t.trim().parse::<f64>().ok()).collect();
+    assert_eq!(values.len(), 6, "{points}");
+    assert_eq!([values[0], values[2], values[4]], [0.5, 4.0, 0.5], "{points}");
+    assert!(values[1] < values[3], "packed Δp {} against fluidised {}", values[1], values[3]);
+    assert_eq!(outcome.figures.len(), 1);
 }

@@ -140,8 +140,8 @@ impl ValidationCase {
             return Err(refuse("it lists no checks".into()));
         }
         for check in &spec.checks {
-            if !spec.runs.iter().any(|r| r.name == check.run()) {
-                return Err(refuse(format!("a check reads run `{}`, which the case does not list", check.run())));
+            if let Some(missing) = check.runs().into_iter().find(|name| !spec.runs.iter().any(|r| r.name == *name)) {
+                return Err(refuse(format!("a check reads run `{missing}`, which the case does not list")));
             }
             check.check_settings().map_err(refuse)?;
         }

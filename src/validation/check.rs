@@ -2,6 +2,7 @@
 //! check found.
 
 use super::finished_run::FinishedRun;
+use super::minimum_fluidisation::MinimumFluidisation;
 use super::outcome::CheckOutcome;
 use super::pressure_drop::{BubblingPeriod, MeanPressureDrop};
 use super::terminal_velocity::{Broadside, TerminalVelocity};
@@ -19,16 +20,19 @@ pub enum Check {
     MeanPressureDrop(MeanPressureDrop),
     /// The dominant period of the pressure drop against a reference period.
     BubblingPeriod(BubblingPeriod),
+    /// `U_mf` from a sweep of runs at stepped inflow velocities.
+    MinimumFluidisation(MinimumFluidisation),
 }
 
 impl Check {
-    /// The run the check reads.
-    pub fn run(&self) -> &str {
+    /// The runs the check reads.
+    pub fn runs(&self) -> Vec<&str> {
         match self {
-            Self::TerminalVelocity(c) => &c.run,
-            Self::Broadside(c) => &c.run,
-            Self::MeanPressureDrop(c) => &c.run,
-            Self::BubblingPeriod(c) => &c.run,
+            Self::TerminalVelocity(c) => vec![&c.run],
+            Self::Broadside(c) => vec![&c.run],
+            Self::MeanPressureDrop(c) => vec![&c.run],
+            Self::BubblingPeriod(c) => vec![&c.run],
+            Self::MinimumFluidisation(c) => c.runs.iter().map(String::as_str).collect(),
         }
     }
 
@@ -46,16 +50,27 @@ impl Check {
             Self::BubblingPeriod(c) => {
                 positive("BubblingPeriod.tolerance", c.tolerance).and(positive("BubblingPeriod.reference", c.reference))
             }
+            Self::MinimumFluidisation(c) => positive("MinimumFluidisation.tolerance", c.tolerance)
+                .and(positive("MinimumFluidisation.reference", c.reference))
+                .and(if c.runs.len() < 3 {
+                    Err(format!(
+                        "MinimumFluidisation.runs lists {} runs: a sweep needs at least 3",
+                        c.runs.len()
+                    ))
+                } else {
+                    Ok(())
+                }),
         }
     }
 
-    /// Evaluate the check on its finished run.
-    pub fn evaluate(&self, run: &FinishedRun) -> Result<CheckOutcome> {
+    /// Evaluate the check on its finished runs (`runs`: those [`Self::runs`] names, in order).
+    pub fn evaluate(&self, runs: &[&FinishedRun]) -> Result<CheckOutcome> {
         match self {
-            Self::TerminalVelocity(c) => c.evaluate(run),
-            Self::Broadside(c) => c.evaluate(run),
-            Self::MeanPressureDrop(c) => c.evaluate(run),
-            Self::BubblingPeriod(c) => c.evaluate(run),
+            Self::TerminalVelocity(c) => c.evaluate(runs[0]),
+            Self::Broadside(c) => c.evaluate(runs[0]),
+            Self::MeanPressureDrop(c) => c.evaluate(runs[0]),
+            Self::BubblingPeriod(c) => c.evaluate(runs[0]),
+            Self::MinimumFluidisation(c) => c.evaluate(runs),
         }
     }
 }

@@ -10,12 +10,14 @@
 pub mod case;
 pub mod check;
 pub mod finished_run;
+pub mod minimum_fluidisation;
 pub mod outcome;
 pub mod pressure_drop;
 pub mod report;
 pub mod terminal_velocity;
 
 pub use case::{CaseOptions, ValidationCase, run_case};
+use finished_run::FinishedRun;
 pub use report::write_report;
 
 use anyhow::Result;
@@ -60,11 +62,16 @@ pub fn validate_case(case: &ValidationCase, options: &CaseOptions, results: Opti
         .checks
         .iter()
         .map(|check| {
-            let run = runs
-                .iter()
-                .find(|r| r.name == check.run())
-                .expect("checks name listed runs (checked on loading)");
-            check.evaluate(run)
+            let read: Vec<&FinishedRun> = check
+                .runs()
+                .into_iter()
+                .map(|name| {
+                    runs.iter()
+                        .find(|r| r.name == name)
+                        .expect("checks name listed runs (checked on loading)")
+                })
+                .collect();
+            check.evaluate(&read)
         })
         .collect::<Result<Vec<_>>>()?;
     let default_results = case.folder.parent().unwrap_or(Path::new(".")).join("results");
