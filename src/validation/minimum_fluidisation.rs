@@ -8,7 +8,8 @@
 //! down branch from it.
 //!
 //! **The construction.** On each branch the packed-bed points (`Δp < 0.85 W`, `W` the buoyant
-//! weight per area `N (ρ_p − ρ_f) V g / A`) are fitted by least squares with Ergun's form
+//! weight per area `N (ρ_p − ρ_f) V g / A`, at velocities below the branch's lowest fluidised
+//! one, `Δp ≥ 0.9 W`) are fitted by least squares with Ergun's form
 //! `Δp = a U + b U²` (through the origin; `Δp = a U` with one point); the plateau is the mean of
 //! the fluidised points (`Δp ≥ 0.9 W`), or `W` without any; `U_mf` is where the fit reaches the
 //! plateau. The down branch is the one reported (the bed packs reproducibly as the flow falls);
@@ -49,8 +50,19 @@ pub struct MinimumFluidisation {
 /// `U_mf` of one branch by the construction of the module doc: the fit of the packed points
 /// `(U, Δp)` reaching the plateau, or `None` without a packed point.
 pub fn construction(points: &[(f64, f64)], weight: f64) -> Option<f64> {
-    let packed: Vec<(f64, f64)> = points.iter().copied().filter(|p| p.0 > 0.0 && p.1 < 0.85 * weight).collect();
     let fluidised: Vec<f64> = points.iter().filter(|p| p.1 >= 0.9 * weight).map(|p| p.1).collect();
+    // The packed branch lies below the lowest velocity at which the bed is fluidised: a
+    // fluidised point whose short mean happens to fall below 85 % of the weight is not packed.
+    let onset = points
+        .iter()
+        .filter(|p| p.1 >= 0.9 * weight)
+        .map(|p| p.0)
+        .fold(f64::INFINITY, f64::min);
+    let packed: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|p| p.0 > 0.0 && p.0 < onset && p.1 < 0.85 * weight)
+        .collect();
     let plateau = if fluidised.is_empty() {
         weight
     } else {
@@ -234,6 +246,10 @@ mod tests {
         let u = construction(&points, weight).unwrap();
         assert!((u - expected).abs() < 1e-9, "{u} against {expected}");
         assert_eq!(construction(&[(2.0, 1000.0)], weight), None, "no packed point");
+        // A fluidised point whose short mean dips (2.2 m/s at 700 Pa, above the onset at 2 m/s)
+        // is not taken for a packed one.
+        points.push((2.2, 700.0));
+        assert!((construction(&points, weight).unwrap() - expected).abs() < 1e-9);
     }
 
     /// Wen–Yu and Ergun agree with hand-worked values for 1 mm glass beads in air
