@@ -96,7 +96,6 @@ pub enum AnalyzeError {
         /// Its sampling interval (s).
         interval: f64,
     },
-    /// The run's scenario (for its grid) is missing or unreadable.
     /// `--block` is not a positive length of time.
     #[error("--block {value}: must be a time > 0 in seconds")]
     Block {
@@ -111,14 +110,7 @@ pub enum AnalyzeError {
         /// The window's span (s).
         span: f64,
     },
-    /// A block file could not be written.
-    #[error("cannot write {}", file.display())]
-    Write {
-        /// The file.
-        file: PathBuf,
-        /// The operating system's reason.
-        source: std::io::Error,
-    },
+    /// The run's scenario (for its grid) is missing or unreadable.
     #[error("cannot read the run's scenario")]
     Scenario(#[from] ScenarioError),
     /// The analyses could not be set up or written.
@@ -254,20 +246,7 @@ fn write_blocks(
         }
         blocks.push((t0, t1, analysis.summary()));
     }
-    let blocks = BlockSummaries { blocks };
-    let name = run_name(run_dir);
-    let dir = run_dir.join(ANALYSIS_DIR);
-    let written = [
-        (dir.join("blocks.csv"), blocks.csv(&name)),
-        (dir.join("blocks.md"), blocks.markdown(&name)),
-    ];
-    for (file, text) in &written {
-        crate::atomic::write_atomic(file, text.as_bytes()).map_err(|source| AnalyzeError::Write {
-            file: file.clone(),
-            source,
-        })?;
-    }
-    Ok(written.into_iter().map(|(f, _)| f).collect())
+    Ok(BlockSummaries { blocks }.write(&run_dir.join(ANALYSIS_DIR), &run_name(run_dir))?)
 }
 
 /// The analyses of the samples `range` of `reader`, streamed, on the grid of the `scenario.ron`

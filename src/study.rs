@@ -234,17 +234,17 @@ fn bed_checkpoint_from_case() -> PathBuf {
     Path::new("..").join(BED_FOLDER).join(FINAL_CHECKPOINT)
 }
 
-/// Why `name` cannot name a run's folder, if it cannot.
-pub(crate) fn check_name(name: &str) -> Option<String> {
+/// Why `name`, the name of a `what` (`case`, `run`), cannot name its folder, if it cannot.
+pub(crate) fn check_name(name: &str, what: &str) -> Option<String> {
     if name.is_empty() {
-        return Some("a case name cannot be empty".into());
+        return Some(format!("a {what} name cannot be empty"));
     }
     if name.len() > MAX_NAME_LENGTH {
-        return Some(format!("case name `{name}` is longer than {MAX_NAME_LENGTH} characters"));
+        return Some(format!("{what} name `{name}` is longer than {MAX_NAME_LENGTH} characters"));
     }
     if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
         return Some(format!(
-            "case name `{name}` is not a safe folder name: use letters, digits, `_` and `-` only"
+            "{what} name `{name}` is not a safe folder name: use letters, digits, `_` and `-` only"
         ));
     }
     None
@@ -272,7 +272,7 @@ impl Study {
         }
         let mut seen = BTreeSet::new();
         for case in &spec.cases {
-            if let Some(message) = check_name(&case.name) {
+            if let Some(message) = check_name(&case.name, "case") {
                 return Err(study_error(message));
             }
             if case.name.eq_ignore_ascii_case(BED_FOLDER) {

@@ -145,6 +145,17 @@ fn every_case_of_the_suite_loads() {
     assert_eq!(names, ["fluidised_bed", "minimum_fluidisation", "terminal_velocity"]);
 }
 
+/// The case in `case`, loaded, and the options that run it into `runs` on one thread.
+fn case_on_one_thread(case: &Path, runs: &Path) -> (spheroflow::validation::ValidationCase, spheroflow::validation::CaseOptions) {
+    let options = spheroflow::validation::CaseOptions {
+        runs: runs.to_path_buf(),
+        threads: 1,
+        progress: false,
+        stop: None,
+    };
+    (spheroflow::validation::ValidationCase::load(case).unwrap(), options)
+}
+
 /// A run `from` another starts from that run's final state: the second run's first sample is the
 /// first run's last, bit for bit, and its marker records the state it started from; run again,
 /// both are skipped.
@@ -175,13 +186,7 @@ fn a_run_from_another_starts_from_its_final_state() {
     checks: [TerminalVelocity((run: "second", tolerance: 0.01, source: "not evaluated here"))])"#,
     )
     .unwrap();
-    let loaded = spheroflow::validation::ValidationCase::load(&case).unwrap();
-    let options = spheroflow::validation::CaseOptions {
-        runs: dir.path().join("runs"),
-        threads: 1,
-        progress: false,
-        stop: None,
-    };
+    let (loaded, options) = case_on_one_thread(&case, &dir.path().join("runs"));
     let runs = spheroflow::validation::run_case(&loaded, &options).unwrap();
     let (first, second) = (&runs[0], &runs[1]);
     assert_eq!(second.marker.bed_state_hash, Some(first.marker.state_hash));
@@ -235,13 +240,7 @@ fn a_sweep_check_reads_its_chain_of_runs() {
         ),
     )
     .unwrap();
-    let loaded = spheroflow::validation::ValidationCase::load(&case).unwrap();
-    let options = spheroflow::validation::CaseOptions {
-        runs: dir.path().join("runs"),
-        threads: 1,
-        progress: false,
-        stop: None,
-    };
+    let (loaded, options) = case_on_one_thread(&case, &dir.path().join("runs"));
     let runs = spheroflow::validation::run_case(&loaded, &options).unwrap();
     let read: Vec<_> = runs[1..].iter().collect();
     let outcome = loaded.spec.checks[0].evaluate(&read).unwrap();

@@ -5,9 +5,10 @@
 //! `√(e_a² + e_b²)`. Blocks much longer than the bed's correlation time (the bubbling period)
 //! make the block values close to independent, which the error assumes.
 
-use super::csv_number;
 use super::run_analysis::{RunSummary, SUMMARY_HEADER};
+use super::{AnalysisError, csv_number, write_text};
 use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 /// The summaries of consecutive blocks of one run.
 #[derive(Clone, Debug, PartialEq)]
@@ -28,12 +29,18 @@ fn quantities(s: &RunSummary) -> [(&'static str, &'static str, f64); 6] {
     ]
 }
 
-/// Mean and standard error `s / √n` of `values` (NaN error below two values).
-pub fn mean_and_error(values: &[f64]) -> (f64, f64) {
+/// Mean and standard deviation `s` of `values` (the deviation with `n − 1`; NaN below two values).
+pub fn mean_and_spread(values: &[f64]) -> (f64, f64) {
     let n = values.len() as f64;
     let mean = values.iter().sum::<f64>() / n;
     let variance = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0);
-    (mean, (variance / n).sqrt())
+    (mean, variance.sqrt())
+}
+
+/// Mean and standard error `s / √n` of `values` ([`mean_and_spread`]).
+pub fn mean_and_error(values: &[f64]) -> (f64, f64) {
+    let (mean, spread) = mean_and_spread(values);
+    (mean, spread / (values.len() as f64).sqrt())
 }
 
 impl BlockSummaries {
@@ -45,6 +52,19 @@ impl BlockSummaries {
             let _ = write!(out, "{},{},{}", csv_number(*start), csv_number(*end), summary.csv_row(name));
         }
         out
+    }
+
+    /// Write `blocks.csv` ([`Self::csv`]) and `blocks.md` ([`Self::markdown`]) into `dir`, which
+    /// exists; the files written.
+    pub fn write(&self, dir: &Path, name: &str) -> Result<Vec<PathBuf>, AnalysisError> {
+        let files = [
+            (dir.join("blocks.csv"), self.csv(name)),
+            (dir.join("blocks.md"), self.markdown(name)),
+        ];
+        for (file, text) in &files {
+            write_text(file, text)?;
+        }
+        Ok(files.into_iter().map(|(f, _)| f).collect())
     }
 
     /// Each number's mean over the blocks ± its standard error, as a Markdown table.
@@ -70,6 +90,12 @@ impl BlockSummaries {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The spread uses `n − 1`: the values 1, 2, 3 have mean 2 and standard deviation 1.
+    #[test]
+    fn spread_is_the_sample_deviation() {
+        assert_eq!(mean_and_spread(&[1.0, 2.0, 3.0]), (2.0, 1.0));
+    }
 
     /// The standard error of 1, 2, 3: s = 1, so 1/√3.
     #[test]

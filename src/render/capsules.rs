@@ -62,8 +62,6 @@ pub struct Capsule {
 pub struct Canvas {
     /// Image width (pixels).
     pub width: usize,
-    /// Image height (pixels).
-    pub height: usize,
     /// Pixel column of `u0`, and row of `v1` (the top).
     pub origin: (f64, f64),
     /// Screen rectangle's lower-left corner (m).
@@ -174,7 +172,6 @@ mod tests {
     fn canvas(size: usize) -> Canvas {
         Canvas {
             width: size,
-            height: size,
             origin: (0.0, 0.0),
             low: DVec2::ZERO,
             scale: size as f64,

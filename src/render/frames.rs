@@ -102,6 +102,23 @@ fn nearest(times: &[f64], t: f64) -> Option<usize> {
     (0..times.len()).min_by(|&i, &j| (times[i] - t).abs().total_cmp(&(times[j] - t).abs()))
 }
 
+/// The first and last of `times` (NaN when there are none).
+fn span(times: &[f64]) -> (f64, f64) {
+    (
+        times.first().copied().unwrap_or(f64::NAN),
+        times.last().copied().unwrap_or(f64::NAN),
+    )
+}
+
+/// The index in `times` nearest each of `requested`, refusing one outside them with what the run
+/// has (`what`: its samples or frames, with their span).
+fn nearest_each(times: &[f64], requested: &[f64], what: &str) -> Result<Vec<usize>> {
+    requested
+        .iter()
+        .map(|&t| nearest(times, t).with_context(|| format!("--time {t}: outside the run's {what}")))
+        .collect()
+}
+
 /// The bed at `moments` of the run in `run`; refuses a time outside the run's samples or frames
 /// and a frame the run did not write, naming what there is.
 pub fn read(run: &Path, moments: &Moments) -> Result<Vec<Sample>> {
@@ -114,19 +131,11 @@ pub fn read(run: &Path, moments: &Moments) -> Result<Vec<Sample>> {
         let reader = SampleReader::open(&samples)?;
         let times = reader.times().to_vec();
         let indices: Vec<usize> = match moments {
-            Moments::Times(ts) => ts
-                .iter()
-                .map(|&t| {
-                    nearest(&times, t).with_context(|| {
-                        format!(
-                            "--time {t}: outside the run's samples ({} to {} s, {} of them)",
-                            times.first().copied().unwrap_or(f64::NAN),
-                            times.last().copied().unwrap_or(f64::NAN),
-                            times.len()
-                        )
-                    })
-                })
-                .collect::<Result<_>>()?,
+            Moments::Times(ts) => nearest_each(
+                &times,
+                ts,
+                &format!("samples ({} to {} s, {} of them)", span(&times).0, span(&times).1, times.len()),
+            )?,
             Moments::Last if !times.is_empty() => vec![times.len() - 1],
             _ => bail!("{} holds no samples", samples.display()),
         };
@@ -158,18 +167,7 @@ pub fn read(run: &Path, moments: &Moments) -> Result<Vec<Sample>> {
                 }
             })
             .collect::<Result<_>>()?,
-        Moments::Times(ts) => ts
-            .iter()
-            .map(|&t| {
-                nearest(&times, t).with_context(|| {
-                    format!(
-                        "--time {t}: outside the run's frames ({} to {} s)",
-                        times.first().copied().unwrap_or(f64::NAN),
-                        times.last().copied().unwrap_or(f64::NAN)
-                    )
-                })
-            })
-            .collect::<Result<_>>()?,
+        Moments::Times(ts) => nearest_each(&times, ts, &format!("frames ({} to {} s)", span(&times).0, span(&times).1))?,
         Moments::Last if !frames.is_empty() => vec![frames.len() - 1],
         Moments::Last => bail!("{} lists no frames", run.join(COLLECTION).display()),
     };

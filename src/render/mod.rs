@@ -268,7 +268,6 @@ pub fn render(run: &Path, options: &RenderOptions) -> Result<PathBuf> {
         for (sample, ((xs, ys), scale)) in samples.iter().zip(&pictures) {
             let canvas = Canvas {
                 width: width as usize,
-                height: height as usize,
                 origin: (f64::from(xs.start), f64::from(ys.start)),
                 low,
                 scale: *scale,

@@ -13,7 +13,7 @@ use super::finished_run::FinishedRun;
 use crate::key_settings::{KeySettings, resolved_text, set_keys};
 use crate::parse::{read_ron, read_scenario};
 use crate::run::{FINAL_CHECKPOINT, RunOptions};
-use crate::scenario::CreationSpec;
+use crate::scenario::{CreationSpec, Scenario};
 use crate::study::{Status, check_name, run_into, status, text_hash};
 use crate::validate::validate;
 use anyhow::{Context, Result, bail};
@@ -66,6 +66,9 @@ pub struct ValidationCase {
     pub folder: PathBuf,
     /// The case as written.
     pub spec: CaseSpec,
+    /// Each run's scenario with its keys set, in the order of `spec.runs` (its
+    /// `particles.creation` is replaced when the run starts `from` another).
+    pub scenarios: Vec<Scenario>,
 }
 
 /// How a case runs.
@@ -116,8 +119,8 @@ impl ValidationCase {
         }
         let mut names = BTreeSet::new();
         for run in &spec.runs {
-            if let Some(message) = check_name(&run.name) {
-                return Err(refuse(message.replace("case name", "run name")));
+            if let Some(message) = check_name(&run.name, "run") {
+                return Err(refuse(message));
             }
             if let Some(from) = &run.from
                 && !names.contains(&from.to_ascii_lowercase())
@@ -131,11 +134,14 @@ impl ValidationCase {
                 return Err(refuse(format!("run name `{}` is used twice", run.name)));
             }
         }
-        for run in &spec.runs {
-            let scenario = folder.join(&run.scenario);
-            set_keys(&read_scenario(&scenario)?, &run.set)
-                .map_err(|e| refuse(format!("run `{}`: {}: {e}", run.name, scenario.display())))?;
-        }
+        let scenarios = spec
+            .runs
+            .iter()
+            .map(|run| {
+                let file = folder.join(&run.scenario);
+                set_keys(&read_scenario(&file)?, &run.set).map_err(|e| refuse(format!("run `{}`: {}: {e}", run.name, file.display())))
+            })
+            .collect::<Result<Vec<_>>>()?;
         if spec.checks.is_empty() {
             return Err(refuse("it lists no checks".into()));
         }
@@ -154,6 +160,7 @@ impl ValidationCase {
             name,
             folder: folder.to_path_buf(),
             spec,
+            scenarios,
         })
     }
 }
@@ -178,12 +185,10 @@ pub fn run_case(case: &ValidationCase, options: &CaseOptions) -> Result<Vec<Fini
     std::fs::create_dir_all(&root).with_context(|| format!("cannot create {}", root.display()))?;
     let root = root.canonicalize().with_context(|| format!("cannot resolve {}", root.display()))?;
     let mut finished: Vec<FinishedRun> = Vec::new();
-    for run in &case.spec.runs {
+    for (run, scenario) in case.spec.runs.iter().zip(&case.scenarios) {
         let file = case.folder.join(&run.scenario);
         let context = || format!("validation case {}, run {}", case.name, run.name);
-        let mut scenario = set_keys(&read_scenario(&file).with_context(context)?, &run.set)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))
-            .with_context(context)?;
+        let mut scenario = scenario.clone();
         let source = match &run.from {
             Some(from) => {
                 let source = finished

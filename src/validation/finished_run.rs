@@ -11,6 +11,9 @@ use crate::validate::RunPlan;
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
 
+/// The log's pressure-drop column.
+const PRESSURE_DROP: &str = "pressure_drop_Pa";
+
 /// A finished run.
 #[derive(Clone, Debug)]
 pub struct FinishedRun {
@@ -56,6 +59,31 @@ impl FinishedRun {
             }
         }
         Ok(series)
+    }
+
+    /// The gas column's own weight per area, `ρ_f |g| H` (Pa, `H` the box height): what the
+    /// log's pressure drop (the distributor's pressure against the outlet's) holds besides the bed.
+    pub fn gas_column(&self) -> Result<f64> {
+        let gas = self.plan.gas.as_ref().with_context(|| format!("run {} has no gas", self.name))?;
+        Ok(gas.settings.density * self.plan.scenario.gravity.length() * self.plan.scenario.domain.size.z)
+    }
+
+    /// The log's pressure drop less the gas column ([`Self::gas_column`]), against time.
+    pub fn bed_pressure_drop(&self) -> Result<Vec<(f64, f64)>> {
+        let column = self.gas_column()?;
+        Ok(self.log_series(PRESSURE_DROP)?.into_iter().map(|(t, p)| (t, p - column)).collect())
+    }
+
+    /// The buoyant weight per area of `particles` of the run's particles, `N (ρ_p − ρ_f) V |g| / A`
+    /// (Pa, `A` the box's cross-section): what a fluidised bed's pressure drop carries.
+    pub fn buoyant_weight_per_area(&self, particles: usize) -> Result<f64> {
+        let gas = self.plan.gas.as_ref().with_context(|| format!("run {} has no gas", self.name))?;
+        let scenario = &self.plan.scenario;
+        let size = scenario.domain.size;
+        Ok(
+            particles as f64 * (scenario.particles.density - gas.settings.density) * self.plan.shape.volume() * scenario.gravity.length()
+                / (size.x * size.y),
+        )
     }
 
     /// Every sample of `samples.bin`, in order of time.

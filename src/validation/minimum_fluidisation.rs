@@ -95,10 +95,15 @@ pub fn construction(points: &[(f64, f64)], weight: f64) -> Option<f64> {
     (root > 0.0).then_some(root)
 }
 
+/// The Archimedes number `Ar = ρ_f (ρ_p − ρ_f) g d³ / μ²`.
+fn archimedes(d: f64, rho_p: f64, rho_f: f64, mu: f64, g: f64) -> f64 {
+    rho_f * (rho_p - rho_f) * g * d.powi(3) / (mu * mu)
+}
+
 /// Wen & Yu's `U_mf` (m/s) for particles of volume-equivalent diameter `d` (m) and density
 /// `rho_p`, in gas of density `rho_f` and viscosity `mu`, under gravity `g`.
 pub fn wen_yu(d: f64, rho_p: f64, rho_f: f64, mu: f64, g: f64) -> f64 {
-    let ar = rho_f * (rho_p - rho_f) * g * d.powi(3) / (mu * mu);
+    let ar = archimedes(d, rho_p, rho_f, mu, g);
     let re = (33.7f64.powi(2) + 0.0408 * ar).sqrt() - 33.7;
     re * mu / (rho_f * d)
 }
@@ -106,7 +111,7 @@ pub fn wen_yu(d: f64, rho_p: f64, rho_f: f64, mu: f64, g: f64) -> f64 {
 /// Ergun's `U_mf` (m/s) at voidage `voidage` and sphericity `phi`, the positive root of
 /// `1.75 Re² / (φ ε³) + 150 (1 − ε) Re / (φ² ε³) = Ar`.
 pub fn ergun(d: f64, phi: f64, voidage: f64, rho_p: f64, rho_f: f64, mu: f64, g: f64) -> f64 {
-    let ar = rho_f * (rho_p - rho_f) * g * d.powi(3) / (mu * mu);
+    let ar = archimedes(d, rho_p, rho_f, mu, g);
     let e3 = voidage.powi(3);
     let (qa, qb) = (1.75 / (phi * e3), 150.0 * (1.0 - voidage) / (phi * phi * e3));
     let re = (-qb + (qb * qb + 4.0 * qa * ar).sqrt()) / (2.0 * qa);
@@ -128,7 +133,7 @@ impl MinimumFluidisation {
         let shape = first.plan.shape;
         let mut state = first.final_state()?;
         let n = state.particle_count() as f64;
-        let weight = n * (rho_p - rho_f) * shape.volume() * g / (size.x * size.y);
+        let weight = first.buoyant_weight_per_area(state.particle_count())?;
         let height = bed_height(&Sample::of(&mut state, None)).unwrap_or(0.0) + shape.radius;
         let voidage = 1.0 - n * shape.volume() / (size.x * size.y * height);
         let mut points = Vec::with_capacity(runs.len());
@@ -136,12 +141,11 @@ impl MinimumFluidisation {
             let Some(gas) = run.plan.gas.as_ref() else {
                 bail!("run {} has no gas", run.name);
             };
-            let column = gas.settings.density * g * run.plan.scenario.domain.size.z;
             let window: Vec<f64> = run
-                .log_series("pressure_drop_Pa")?
+                .bed_pressure_drop()?
                 .into_iter()
                 .filter(|p| p.0 >= self.from)
-                .map(|p| p.1 - column)
+                .map(|p| p.1)
                 .collect();
             if window.is_empty() {
                 bail!("run {} has no log rows after t = {} s: run it longer", run.name, self.from);

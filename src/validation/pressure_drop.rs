@@ -15,13 +15,11 @@
 
 use super::finished_run::FinishedRun;
 use super::outcome::CheckOutcome;
+use crate::analysis::block_means::mean_and_spread;
 use crate::analysis::time_series::dominant_period;
 use crate::plot::{Curve, LineFamily};
 use anyhow::{Result, bail};
 use serde::Deserialize;
-
-/// The log's pressure-drop column.
-const PRESSURE_DROP: &str = "pressure_drop_Pa";
 
 /// `MeanPressureDrop((run: "...", from: 1.0, block: 0.5, tolerance: 0.03, source: "..."))` in a case's `checks`.
 #[derive(Debug, Deserialize)]
@@ -55,14 +53,6 @@ pub struct BubblingPeriod {
     pub source: String,
 }
 
-/// Mean and standard deviation of `values` (the deviation with `n − 1`; NaN below two values).
-pub fn mean_and_spread(values: &[f64]) -> (f64, f64) {
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let variance = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0);
-    (mean, variance.sqrt())
-}
-
 /// The means of the consecutive whole blocks of `block` seconds of `series` from `from`: block `k`
 /// holds the points with `from + k block ≤ t < from + (k + 1) block`; a last block that the
 /// series does not reach the end of is left out.
@@ -83,17 +73,10 @@ pub fn block_means(series: &[(f64, f64)], from: f64, block: f64) -> Vec<(f64, f6
 impl MeanPressureDrop {
     /// Compare the mean bed pressure drop after `from` with the buoyant weight per area.
     pub fn evaluate(&self, run: &FinishedRun) -> Result<CheckOutcome> {
-        let Some(gas) = run.plan.gas.as_ref() else {
-            bail!("run {} has no gas", run.name);
-        };
-        let scenario = &run.plan.scenario;
-        let g = scenario.gravity.length();
-        let size = scenario.domain.size;
-        let column = gas.settings.density * g * size.z;
+        let column = run.gas_column()?;
         let particles = run.final_state()?.particle_count();
-        let weight =
-            particles as f64 * (scenario.particles.density - gas.settings.density) * run.plan.shape.volume() * g / (size.x * size.y);
-        let bed: Vec<(f64, f64)> = run.log_series(PRESSURE_DROP)?.into_iter().map(|(t, p)| (t, p - column)).collect();
+        let weight = run.buoyant_weight_per_area(particles)?;
+        let bed = run.bed_pressure_drop()?;
         let window: Vec<f64> = bed.iter().filter(|p| p.0 >= self.from).map(|p| p.1).collect();
         let blocks = block_means(&bed, self.from, self.block);
         if blocks.len() < 2 {
@@ -161,7 +144,7 @@ impl MeanPressureDrop {
 impl BubblingPeriod {
     /// Compare the dominant period of the pressure drop after `from` with the reference.
     pub fn evaluate(&self, run: &FinishedRun) -> Result<CheckOutcome> {
-        let signal: Vec<(f64, f64)> = run.log_series(PRESSURE_DROP)?.into_iter().filter(|p| p.0 >= self.from).collect();
+        let signal: Vec<(f64, f64)> = run.bed_pressure_drop()?.into_iter().filter(|p| p.0 >= self.from).collect();
         let bubbling = dominant_period(&signal).map_err(|why| anyhow::anyhow!("run {}: no bubbling period: {why}", run.name))?;
         let resolution = bubbling.period * bubbling.period * bubbling.resolution;
         let difference = (bubbling.period - self.reference) / self.reference;
@@ -196,11 +179,5 @@ mod tests {
             .collect();
         let blocks = block_means(&series, 0.5, 0.5);
         assert_eq!(blocks.iter().map(|b| b.1).collect::<Vec<_>>(), vec![1.0, 2.0, 3.0], "{blocks:?}");
-    }
-
-    /// The spread uses `n − 1`: the values 1, 2, 3 have mean 2 and standard deviation 1.
-    #[test]
-    fn spread_is_the_sample_deviation() {
-        assert_eq!(mean_and_spread(&[1.0, 2.0, 3.0]), (2.0, 1.0));
     }
 }

@@ -186,7 +186,6 @@ struct RodState {
     slip: DVec3,
     up: DVec3,
     weight: f64,
-    reference: f64,
 }
 
 fn rod_state(run: &FinishedRun, particle: usize) -> Result<RodState> {
@@ -210,14 +209,11 @@ fn rod_state(run: &FinishedRun, particle: usize) -> Result<RodState> {
     }
     let properties = gas.settings.properties();
     let weight = (run.plan.scenario.particles.density - properties.density) * run.plan.shape.volume() * g.length();
-    let axis = rod.pose.axis();
-    let reference = terminal_slip(&run.plan.shape, &properties, &coupling.drag, axis, up, weight);
     Ok(RodState {
-        axis,
+        axis: rod.pose.axis(),
         slip: local.slip,
         up,
         weight,
-        reference,
     })
 }
 
@@ -261,10 +257,19 @@ impl TerminalVelocity {
     /// Compare the rod's final slip with the force balance at its incidence.
     pub fn evaluate(&self, run: &FinishedRun) -> Result<CheckOutcome> {
         let rod = rod_state(run, self.particle)?;
+        let gas = run.plan.gas.as_ref().with_context(|| format!("run {} has no gas", run.name))?;
+        let reference = terminal_slip(
+            &run.plan.shape,
+            &gas.settings.properties(),
+            &gas.coupling.drag,
+            rod.axis,
+            rod.up,
+            rod.weight,
+        );
         let measured = rod.slip.dot(rod.up);
         let sideways = (rod.slip - measured * rod.up).length();
         let alpha = incidence_angle(rod.axis, rod.up).to_degrees();
-        let error = (measured - rod.reference) / rod.reference;
+        let error = (measured - reference) / reference;
         let mut notes = vec![
             format!("incidence α = {alpha:.2}° (axis against the vertical)"),
             format!("sideways slip {sideways:.2e} m/s"),
@@ -288,7 +293,7 @@ impl TerminalVelocity {
                     "Rod velocity in the rising gas",
                     format!(
                         "run {}, α = {alpha:.0}°; terminal slip {measured:.4} m/s, closure {:.4} m/s",
-                        run.name, rod.reference
+                        run.name, reference
                     ),
                     "v_z (m/s)",
                     history.iter().map(|h| (h.0, h.1)).collect(),
@@ -300,7 +305,7 @@ impl TerminalVelocity {
             quantity: format!("terminal slip at α = {alpha:.1}°"),
             run: run.name.clone(),
             measured: format!("{measured:.5} m/s"),
-            reference: format!("{:.5} m/s", rod.reference),
+            reference: format!("{:.5} m/s", reference),
             tolerance: format!("{:.2} %", 100.0 * self.tolerance),
             pass: error.abs() <= self.tolerance,
             source: self.source.clone(),
