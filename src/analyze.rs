@@ -203,7 +203,8 @@ pub fn analyze(run_dir: &Path, window: Window, cell_size: Option<f64>, block: Op
         return Err(e.into());
     }
     if let Some(block) = block {
-        files.extend(write_blocks(run_dir, cell_size, &reader, range.clone(), block)?);
+        let blocks = blocks_of(run_dir, cell_size, &reader, range.clone(), block)?;
+        files.extend(blocks.write(&run_dir.join(ANALYSIS_DIR), &run_name(run_dir))?);
     }
     Ok(AnalysisReport {
         samples: range.len(),
@@ -213,17 +214,44 @@ pub fn analyze(run_dir: &Path, window: Window, cell_size: Option<f64>, block: Op
     })
 }
 
+/// The sample file of the run in `run_dir`, open, and its records from `from` on.
+fn samples_from(run_dir: &Path, from: f64) -> Result<(SampleReader, Range<usize>), AnalyzeError> {
+    let reader = SampleReader::open(&run_dir.join(SAMPLES_FILE))?;
+    let window = Window {
+        from: Some(from),
+        to: None,
+    };
+    let range = select(&reader, window)?;
+    Ok((reader, range))
+}
+
+/// The analyses of the samples of the run in `run_dir` from `from` on, on its scenario's grid.
+pub fn window_analysis(run_dir: &Path, from: f64) -> Result<RunAnalysis, AnalyzeError> {
+    let (reader, range) = samples_from(run_dir, from)?;
+    match analysis_of(run_dir, None, &reader, range)? {
+        (_, Some(e)) => Err(e.into()),
+        (analysis, None) => Ok(analysis),
+    }
+}
+
+/// The summaries of each whole block of `block` seconds of the samples of the run in `run_dir`
+/// from `from` on (see [`blocks_of`]).
+pub fn block_summaries(run_dir: &Path, from: f64, block: f64) -> Result<BlockSummaries, AnalyzeError> {
+    let (reader, range) = samples_from(run_dir, from)?;
+    blocks_of(run_dir, None, &reader, range, block)
+}
+
 /// The analyses of each whole block of `block` seconds of the samples `range` (block `k` holds
 /// the samples at `t_0 + k block ≤ t < t_0 + (k + 1) block`, `t_0` the first sample's time; a
-/// last block the samples do not fill is left out), written as `blocks.csv` and `blocks.md`
-/// ([`BlockSummaries`]); at least two blocks are needed.
-fn write_blocks(
+/// last block the samples do not fill is left out) ([`BlockSummaries`]); at least two blocks are
+/// needed.
+fn blocks_of(
     run_dir: &Path,
     cell_size: Option<f64>,
     reader: &SampleReader,
     range: Range<usize>,
     block: f64,
-) -> Result<Vec<PathBuf>, AnalyzeError> {
+) -> Result<BlockSummaries, AnalyzeError> {
     let times = &reader.times()[range.clone()];
     let (first, last) = (times[0], times[times.len() - 1]);
     let interval = reader.header().interval;
@@ -246,7 +274,7 @@ fn write_blocks(
         }
         blocks.push((t0, t1, analysis.summary()));
     }
-    Ok(BlockSummaries { blocks }.write(&run_dir.join(ANALYSIS_DIR), &run_name(run_dir))?)
+    Ok(BlockSummaries { blocks })
 }
 
 /// The analyses of the samples `range` of `reader`, streamed, on the grid of the `scenario.ron`

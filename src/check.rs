@@ -2,6 +2,7 @@
 
 use crate::simulation::Simulation;
 use crate::validate::RunPlan;
+use crate::warm_start::WarmStartRecord;
 use spheroflow_systems::schedule::{Cadence, Phase};
 use std::fmt::Write as _;
 
@@ -64,6 +65,15 @@ pub fn report(sim: &Simulation) -> String {
     let _ = writeln!(s, "collision time (wall)        {:.6e} s", plan.wall_collision_time());
     let _ = writeln!(s, "DEM steps per collision      {:.2}", plan.steps_per_collision());
     let _ = writeln!(s, "DEM steps to end_time        {}", plan.steps);
+    if let Some(warm) = WarmStartRecord::of_plan(plan) {
+        let _ = writeln!(
+            s,
+            "warm start                   the state of {} at t = {} s: steps from {} on",
+            warm.state.display(),
+            warm.time,
+            (warm.time / plan.scenario.time_step).round()
+        );
+    }
     if let Some(gas) = &plan.gas {
         let settings = &gas.settings;
         let inflow_reynolds = settings.density * settings.inflow_velocity * shape.volume_equivalent_diameter() / settings.viscosity;

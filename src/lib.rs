@@ -31,3 +31,4 @@ pub mod study;
 pub mod validate;
 pub mod validation;
 pub mod vtk;
+pub mod warm_start;

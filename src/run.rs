@@ -118,6 +118,23 @@ pub enum RunStopped {
         /// The signal number.
         signal: usize,
     },
+    /// A signal asked `spheroflow validate` to stop: the run going on stopped with a checkpoint.
+    #[error(
+        "validation case {case} stopped by signal {signal} at t = {time:.6} s of run {run}: its state is in {}; the same `spheroflow validate` command with the same --runs continues it, and skips the runs that finished",
+        checkpoint.display()
+    )]
+    ValidationInterrupted {
+        /// The signal number.
+        signal: usize,
+        /// The case.
+        case: String,
+        /// The run that stopped.
+        run: String,
+        /// Simulated time it reached (s).
+        time: f64,
+        /// The checkpoint written.
+        checkpoint: PathBuf,
+    },
     /// A stability guard failed.
     #[error("{instability}\n{left}")]
     Unstable {
@@ -133,7 +150,9 @@ impl RunStopped {
     /// ended by it), 3 for an instability.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Interrupted { signal, .. } | Self::StudyInterrupted { signal } => (128 + *signal).min(255) as u8,
+            Self::Interrupted { signal, .. } | Self::StudyInterrupted { signal } | Self::ValidationInterrupted { signal, .. } => {
+                (128 + *signal).min(255) as u8
+            }
             Self::Unstable { .. } => 3,
         }
     }

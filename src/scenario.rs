@@ -403,6 +403,15 @@ pub enum CreationSpec {
         /// Checkpoint file.
         path: PathBuf,
     },
+    /// The whole state of a checkpoint continued with this scenario's models (a warm start): the
+    /// particles with the forces they carry, the neighbour list and contact histories, the gas
+    /// and the time. The run starts at the checkpoint's step with new outputs, so a case can
+    /// branch from a fluidised state instead of fluidising its bed again. Path relative to the
+    /// scenario file.
+    WarmStart {
+        /// Checkpoint file.
+        path: PathBuf,
+    },
     /// Particles listed one by one (validation cases).
     Explicit {
         /// The particles.

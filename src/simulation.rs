@@ -4,7 +4,7 @@
 use crate::checkpoint::{Checkpoint, CheckpointError, ParticleRecord};
 use crate::insertion::{InsertionError, insert};
 use crate::scenario::CreationSpec;
-use crate::validate::RunPlan;
+use crate::validate::{RunPlan, continuation_mismatch};
 use bevy_ecs::prelude::*;
 use glam::{DQuat, DVec3};
 use spheroflow_systems::boundary_half_cells::pressure_drop;
@@ -105,10 +105,19 @@ pub struct ParticleSnapshot {
 }
 
 impl Simulation {
-    /// Build the simulation a plan describes, creating its particles, on `threads` threads.
+    /// Build the simulation a plan describes, creating its particles, on `threads` threads; a
+    /// warm start continues its checkpoint's whole state as [`Simulation::resume`] does.
     pub fn new(mut plan: RunPlan, threads: usize) -> Result<Self, SetupError> {
         let mut history = None;
         let checked = plan.checkpoint.take();
+        if let CreationSpec::WarmStart { path } = &plan.scenario.particles.creation {
+            let path = plan.base_dir().join(path);
+            let checkpoint = match checked {
+                Some(c) => c,
+                None => Checkpoint::read(&path)?,
+            };
+            return Self::resume(plan, checkpoint, &path, threads);
+        }
         let particles: Vec<ParticleInit> = match &plan.scenario.particles.creation {
             CreationSpec::RandomInsertion { count, region, seed } => {
                 let region = region.map(|r| (r.min, r.max)).unwrap_or((plan.domain.min, plan.domain.max));
@@ -133,7 +142,7 @@ impl Simulation {
                     }
                 })
                 .collect(),
-            CreationSpec::Checkpoint { path } => {
+            CreationSpec::Checkpoint { path } | CreationSpec::WarmStart { path } => {
                 // `validate` has read and checked it; a plan built without it reads it here.
                 let checkpoint = match checked {
                     Some(c) => c,
@@ -461,36 +470,8 @@ impl Simulation {
         if let Some(reason) = checkpoint.mismatch(&plan.shape, plan.scenario.particles.density, &plan.domain) {
             return Err(refuse(reason));
         }
-        if checkpoint.time_step != plan.scenario.time_step {
-            return Err(refuse(format!(
-                "it was written with a time step of {} s, the scenario's is {} s",
-                checkpoint.time_step, plan.scenario.time_step
-            )));
-        }
-        if checkpoint.step > plan.steps {
-            return Err(refuse(format!(
-                "it is at step {}, past the scenario's end at step {}",
-                checkpoint.step, plan.steps
-            )));
-        }
-        match (&checkpoint.gas, &plan.gas) {
-            (None, None) => {}
-            (Some(gas), Some(g)) => {
-                if gas.grid != g.grid {
-                    return Err(refuse(format!(
-                        "its gas grid is {:?} cells of {} m, the scenario's {:?} cells of {} m",
-                        gas.grid.dims, gas.grid.spacing, g.grid.dims, g.grid.spacing
-                    )));
-                }
-                if gas.turbulence.is_some() != g.k_epsilon.is_some() {
-                    return Err(refuse("its gas and the scenario's have different turbulence models".into()));
-                }
-                if let Some(reason) = gas.field_size_mismatch() {
-                    return Err(refuse(reason));
-                }
-            }
-            (Some(_), None) => return Err(refuse("it has a gas, the scenario has none".into())),
-            (None, Some(_)) => return Err(refuse("it has no gas, the scenario has one".into())),
+        if let Some(reason) = continuation_mismatch(&checkpoint, plan.scenario.time_step, plan.steps, plan.gas.as_ref()) {
+            return Err(refuse(reason));
         }
         let particles = ParticleInit::from_checkpoint(&checkpoint);
         let n = particles.len();

@@ -22,9 +22,12 @@ use crate::error::{Problem, ScenarioError};
 use crate::key_settings::{KeySettings, resolved_text, set_keys};
 use crate::parse::read_scenario;
 use crate::resume::resume_point;
-use crate::run::{FINAL_CHECKPOINT, KEPT_CHECKPOINTS, RunOptions, RunStopped, RunSummary, Start, is_run_file, run_with, stop_signal};
+use crate::run::{
+    FINAL_CHECKPOINT, KEPT_CHECKPOINTS, RunOptions, RunStopped, RunSummary, SCENARIO_FILE, Start, is_run_file, run_with, stop_signal,
+};
 use crate::scenario::{CreationSpec, Scenario};
 use crate::validate::{RunPlan, validate};
+use crate::warm_start::{WARM_START_FOLDER, WarmStartRecord, WarmStartSpec, case_refusal, drag_only, shared_state_from_case, time_refusal};
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
@@ -40,7 +43,8 @@ pub const DONE_MARKER: &str = "done.ron";
 /// Longest case name.
 pub const MAX_NAME_LENGTH: usize = 64;
 
-/// A study file as written: `Study(bed: "...", base: "...", cases: [Case(...), ...])`.
+/// A study file as written: `Study(bed: "...", base: "...", warm_start: Some(WarmStart(time: T0)),
+/// cases: [Case(...), ...])`.
 #[derive(Debug, Deserialize)]
 #[serde(rename = "Study", deny_unknown_fields)]
 pub struct StudySpec {
@@ -49,6 +53,10 @@ pub struct StudySpec {
     /// Scenario of every case before its keys are set (relative to the study file); its
     /// `particles.creation` is replaced by the bed's checkpoint.
     pub base: PathBuf,
+    /// Branch every case from one shared drag-only state of the base at this time (optional;
+    /// without it every case starts from the bed).
+    #[serde(default)]
+    pub warm_start: Option<WarmStartSpec>,
     /// The variants.
     pub cases: Vec<CaseSpec>,
 }
@@ -126,8 +134,8 @@ pub struct PreparedCase {
     pub name: String,
     /// The keys it sets, as written.
     pub set: KeySettings,
-    /// The scenario; `particles.creation` is `Checkpoint(path: "../bed/final.ckpt")`, relative to
-    /// the case's folder.
+    /// The scenario; `particles.creation` is `Checkpoint(path: "../bed/final.ckpt")`, or with a
+    /// warm start `WarmStart(path: "../warm_start/final.ckpt")`, relative to the case's folder.
     pub scenario: Scenario,
     /// Hash of the scenario as written out (see [`text_hash`]).
     pub hash: u64,
@@ -144,11 +152,24 @@ pub struct Study {
     pub bed: RunPlan,
     /// Hash of the bed scenario as written out.
     pub bed_hash: u64,
-    /// The bed's checkpoint by an absolute path: the cases are checked against it there, since
-    /// their own relative path only resolves from their folder once that exists.
+    /// The bed's checkpoint by an absolute path: the runs starting from it are checked against
+    /// it there, since their own relative path only resolves from their folder once that exists.
     pub bed_checkpoint: PathBuf,
+    /// The shared drag-only run the cases branch from, with a warm start.
+    pub warm_start: Option<SharedStart>,
     /// The cases, in the order of the file.
     pub cases: Vec<PreparedCase>,
+}
+
+/// The shared run of a warm-started study: the base with drag alone, from the bed to `time`.
+#[derive(Clone, Debug)]
+pub struct SharedStart {
+    /// The time the cases branch at (s).
+    pub time: f64,
+    /// The run, in the folder [`WARM_START_FOLDER`].
+    pub run: PreparedCase,
+    /// Its final checkpoint by an absolute path, that the cases are checked against.
+    pub checkpoint: PathBuf,
 }
 
 /// What a finished run leaves in `done.ron`.
@@ -156,8 +177,12 @@ pub struct Study {
 pub struct DoneMarker {
     /// Hash of the scenario text the run was made from.
     pub scenario_hash: u64,
-    /// State hash of the bed the case started from (`None` for the bed).
+    /// State hash of the state the run started from: the bed's, or with a warm start the shared
+    /// run's (`None` for the bed).
     pub bed_state_hash: Option<u64>,
+    /// The state a warm-started run continued, and its time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warm_start: Option<WarmStartRecord>,
     /// Steps of the run (over all the invocations that made it).
     pub steps: u64,
     /// Simulated time of the run (s): steps × time step.
@@ -202,6 +227,8 @@ pub enum Outcome {
 pub struct StudyReport {
     /// The bed.
     pub bed: Outcome,
+    /// The shared run of a warm start.
+    pub warm_start: Option<Outcome>,
     /// The cases, in the order of the file.
     pub cases: Vec<(String, Outcome)>,
     /// The summary files written.
@@ -229,9 +256,18 @@ fn within(b: &str, a: &str) -> bool {
 /// The key the study sets itself.
 const CREATION_KEY: &str = "particles.creation";
 
-/// The checkpoint path of every case, relative to its folder.
+/// The bed's checkpoint, relative to a case's folder.
 fn bed_checkpoint_from_case() -> PathBuf {
     Path::new("..").join(BED_FOLDER).join(FINAL_CHECKPOINT)
+}
+
+/// `creation` (a `Checkpoint` or a `WarmStart`) pointing at `path`.
+fn pointed_at(creation: &CreationSpec, path: &Path) -> CreationSpec {
+    let path = path.to_path_buf();
+    match creation {
+        CreationSpec::WarmStart { .. } => CreationSpec::WarmStart { path },
+        _ => CreationSpec::Checkpoint { path },
+    }
 }
 
 /// Why `name`, the name of a `what` (`case`, `run`), cannot name its folder, if it cannot.
@@ -275,10 +311,15 @@ impl Study {
             if let Some(message) = check_name(&case.name, "case") {
                 return Err(study_error(message));
             }
-            if case.name.eq_ignore_ascii_case(BED_FOLDER) {
+            if case.name.eq_ignore_ascii_case(BED_FOLDER) || case.name.eq_ignore_ascii_case(WARM_START_FOLDER) {
                 return Err(study_error(format!(
-                    "case name `{}` is the folder of the bed: choose another",
-                    case.name
+                    "case name `{}` is the folder of the {}: choose another",
+                    case.name,
+                    if case.name.eq_ignore_ascii_case(BED_FOLDER) {
+                        "bed"
+                    } else {
+                        "shared warm-start state"
+                    }
                 )));
             }
             if !seen.insert(case.name.to_ascii_lowercase()) {
@@ -304,18 +345,60 @@ impl Study {
             role: "base",
             source: Box::new(source),
         })?;
-        let bed_checkpoint = absolute_bed_checkpoint(file, out)?;
+        let bed_checkpoint = absolute_checkpoint(file, out, BED_FOLDER)?;
+        let bed_start = CreationSpec::Checkpoint {
+            path: bed_checkpoint_from_case(),
+        };
+        let warm_start = match spec.warm_start {
+            None => None,
+            Some(w) => {
+                if let Some(message) = time_refusal(w.time, &base) {
+                    return Err(study_error(message));
+                }
+                let shared = CaseSpec {
+                    name: WARM_START_FOLDER.into(),
+                    set: KeySettings::default(),
+                };
+                Some(SharedStart {
+                    time: w.time,
+                    run: prepare_case(file, &drag_only(&base, w.time), shared, (&bed_start, &bed_checkpoint), out)?,
+                    checkpoint: absolute_checkpoint(file, out, WARM_START_FOLDER)?,
+                })
+            }
+        };
+        let case_start = match &warm_start {
+            None => (bed_start.clone(), bed_checkpoint.clone()),
+            Some(w) => (
+                CreationSpec::WarmStart {
+                    path: shared_state_from_case(),
+                },
+                w.checkpoint.clone(),
+            ),
+        };
         let cases = spec
             .cases
             .into_iter()
-            .map(|case| prepare_case(file, &base, case, &bed_checkpoint, out))
+            .map(|case| prepare_case(file, &base, case, (&case_start.0, &case_start.1), out))
             .collect::<Result<Vec<_>, _>>()?;
+        if let Some(w) = &warm_start {
+            for case in &cases {
+                if let Some(message) = case_refusal(w.time, &case.scenario, &w.run.scenario) {
+                    return Err(StudyError::Case {
+                        file: file.to_path_buf(),
+                        case: case.name.clone(),
+                        key: Some("warm_start".into()),
+                        message,
+                    });
+                }
+            }
+        }
         Ok(Self {
             file: file.to_path_buf(),
             out: out.to_path_buf(),
             bed,
             bed_hash,
             bed_checkpoint,
+            warm_start,
             cases,
         })
     }
@@ -325,14 +408,17 @@ impl Study {
         self.out.join(name)
     }
 
-    /// The plan of a case, the bed's checkpoint read and checked against its particles.
+    /// The plan of a case, the checkpoint it starts from (the bed's, or the shared run's) read
+    /// and checked against its particles.
     fn case_plan(&self, case: &PreparedCase) -> Result<RunPlan, StudyError> {
-        case_plan_at(case, &self.bed_checkpoint, &self.case_folder(&case.name)).map_err(|problems| refused(&self.file, case, &problems))
+        let start = self.warm_start.as_ref().map_or(&self.bed_checkpoint, |w| &w.checkpoint);
+        case_plan_at(case, start, &self.case_folder(&case.name)).map_err(|problems| refused(&self.file, case, &problems))
     }
 }
 
-fn absolute_bed_checkpoint(study: &Path, out: &Path) -> Result<PathBuf, StudyError> {
-    std::path::absolute(out.join(BED_FOLDER).join(FINAL_CHECKPOINT)).map_err(|e| StudyError::Study {
+/// The final checkpoint of the run in `out/folder`, by an absolute path.
+fn absolute_checkpoint(study: &Path, out: &Path, folder: &str) -> Result<PathBuf, StudyError> {
+    std::path::absolute(out.join(folder).join(FINAL_CHECKPOINT)).map_err(|e| StudyError::Study {
         file: study.to_path_buf(),
         message: format!("cannot resolve the output folder {}: {e}", out.display()),
     })
@@ -350,13 +436,12 @@ fn refused(study: &Path, case: &PreparedCase, problems: &[Problem]) -> StudyErro
     }
 }
 
-/// Validate a case with its particles taken from `bed_checkpoint`; the plan keeps the case's
-/// own (relative) creation, which is what its `scenario.ron` says.
-fn case_plan_at(case: &PreparedCase, bed_checkpoint: &Path, folder: &Path) -> Result<RunPlan, Vec<Problem>> {
+/// Validate a case with its particles (or, warm-started, its whole state) taken from
+/// `start_checkpoint`; the plan keeps the case's own (relative) creation, which is what its
+/// `scenario.ron` says.
+fn case_plan_at(case: &PreparedCase, start_checkpoint: &Path, folder: &Path) -> Result<RunPlan, Vec<Problem>> {
     let mut scenario = case.scenario.clone();
-    scenario.particles.creation = CreationSpec::Checkpoint {
-        path: bed_checkpoint.to_path_buf(),
-    };
+    scenario.particles.creation = pointed_at(&case.scenario.particles.creation, start_checkpoint);
     match validate(scenario, &folder.join("scenario.ron")) {
         Ok(mut plan) => {
             plan.scenario.particles.creation = case.scenario.particles.creation.clone();
@@ -371,9 +456,16 @@ fn case_plan_at(case: &PreparedCase, bed_checkpoint: &Path, folder: &Path) -> Re
     }
 }
 
-/// Set a case's keys on the resolved base, point its particles at the bed and check everything
-/// that does not need the bed itself.
-fn prepare_case(study: &Path, base: &Scenario, case: CaseSpec, bed_checkpoint: &Path, out: &Path) -> Result<PreparedCase, StudyError> {
+/// Set a case's keys on the resolved base, start it as `start` says (its creation relative to
+/// the case's folder, and the checkpoint by an absolute path) and check everything that does
+/// not need that checkpoint itself.
+fn prepare_case(
+    study: &Path,
+    base: &Scenario,
+    case: CaseSpec,
+    start: (&CreationSpec, &Path),
+    out: &Path,
+) -> Result<PreparedCase, StudyError> {
     let error = |key: Option<&str>, message: String| StudyError::Case {
         file: study.to_path_buf(),
         case: case.name.clone(),
@@ -384,14 +476,14 @@ fn prepare_case(study: &Path, base: &Scenario, case: CaseSpec, bed_checkpoint: &
         if within(key, CREATION_KEY) || within(CREATION_KEY, key) {
             return Err(error(
                 Some(key),
-                format!("every case starts from the bed's {FINAL_CHECKPOINT}: the study sets `{CREATION_KEY}` itself"),
+                format!(
+                    "every case starts from the study's shared state (the bed's {FINAL_CHECKPOINT}, or the warm start's): the study sets `{CREATION_KEY}` itself"
+                ),
             ));
         }
     }
     let mut scenario = set_keys(base, &case.set).map_err(|e| error(Some(&e.key), e.message))?;
-    scenario.particles.creation = CreationSpec::Checkpoint {
-        path: bed_checkpoint_from_case(),
-    };
+    scenario.particles.creation = start.0.clone();
     let hash = text_hash(&resolved_text(&scenario).map_err(|e| error(None, format!("cannot write out the scenario: {e}")))?);
     let prepared = PreparedCase {
         name: case.name.clone(),
@@ -399,8 +491,8 @@ fn prepare_case(study: &Path, base: &Scenario, case: CaseSpec, bed_checkpoint: &
         scenario,
         hash,
     };
-    if let Err(problems) = case_plan_at(&prepared, bed_checkpoint, &out.join(&case.name)) {
-        // The bed's checkpoint is checked against the case once the bed is made.
+    if let Err(problems) = case_plan_at(&prepared, start.1, &out.join(&case.name)) {
+        // The start's checkpoint is checked against the case once it is made.
         let rest: Vec<Problem> = problems.into_iter().filter(|p| p.field != format!("{CREATION_KEY}.path")).collect();
         if !rest.is_empty() {
             return Err(refused(study, &prepared, &rest));
@@ -413,15 +505,18 @@ fn prepare_case(study: &Path, base: &Scenario, case: CaseSpec, bed_checkpoint: &
 pub(crate) enum Status {
     /// Finished, from the same scenario.
     Done(DoneMarker),
+    /// Finished from the same scenario with an earlier `end_time`: it goes on from its final
+    /// state to the later end.
+    Extended(DoneMarker),
     /// Finished from another scenario.
     Changed,
     /// Not started or interrupted.
     Pending,
 }
 
-/// The state of a run folder whose scenario text hashes to `hash`; `needs_checkpoint`: a
+/// The state of the run folder of `scenario`, whose text hashes to `hash`; `needs_checkpoint`: a
 /// finished run also needs its `final.ckpt` (the bed's, which the cases start from).
-pub(crate) fn status(folder: &Path, hash: u64, needs_checkpoint: bool) -> Status {
+pub(crate) fn status(folder: &Path, hash: u64, needs_checkpoint: bool, scenario: &Scenario) -> Status {
     let Some(marker) = std::fs::read_to_string(folder.join(DONE_MARKER))
         .ok()
         .and_then(|text| ron::from_str::<DoneMarker>(&text).ok())
@@ -429,12 +524,28 @@ pub(crate) fn status(folder: &Path, hash: u64, needs_checkpoint: bool) -> Status
         return Status::Pending;
     };
     if marker.scenario_hash != hash {
-        Status::Changed
+        if extends(folder, scenario) {
+            Status::Extended(marker)
+        } else {
+            Status::Changed
+        }
     } else if needs_checkpoint && !folder.join(FINAL_CHECKPOINT).is_file() {
         Status::Pending
     } else {
         Status::Done(marker)
     }
+}
+
+/// Whether the finished run in `folder` is the run of `scenario` with an earlier end: its
+/// `scenario.ron` is `scenario` apart from an `end_time` that `scenario` raises, and its final
+/// state is there to go on from (as `run --resume` would).
+fn extends(folder: &Path, scenario: &Scenario) -> bool {
+    folder.join(FINAL_CHECKPOINT).is_file()
+        && read_scenario(&folder.join(SCENARIO_FILE)).is_ok_and(|mut ran| {
+            let earlier = ran.end_time < scenario.end_time;
+            ran.end_time = scenario.end_time;
+            earlier && ran == *scenario
+        })
 }
 
 /// Files a run writes into its folder (see [`is_run_file`]), and `done.ron`; an interrupted
@@ -480,10 +591,17 @@ fn clear_run_folder(folder: &Path) -> Result<()> {
     Ok(())
 }
 
-fn marker_of(summary: &RunSummary, plan_time_step: f64, scenario_hash: u64, bed_state_hash: Option<u64>) -> DoneMarker {
+fn marker_of(
+    summary: &RunSummary,
+    plan_time_step: f64,
+    scenario_hash: u64,
+    bed_state_hash: Option<u64>,
+    warm_start: Option<WarmStartRecord>,
+) -> DoneMarker {
     DoneMarker {
         scenario_hash,
         bed_state_hash,
+        warm_start,
         steps: summary.last_step,
         simulated_seconds: summary.last_step as f64 * plan_time_step,
         wall_seconds: summary.wall_seconds,
@@ -513,8 +631,9 @@ pub(crate) fn run_into(
         }
     };
     let dt = plan.scenario.time_step;
+    let warm_start = WarmStartRecord::of_plan(&plan);
     let summary = run_with(plan, folder, &options, start)?;
-    let marker = marker_of(&summary, dt, hash, bed_state_hash);
+    let marker = marker_of(&summary, dt, hash, bed_state_hash, warm_start);
     let text = ron::ser::to_string_pretty(&marker, ron::ser::PrettyConfig::default()).context("cannot encode the marker")?;
     let path = folder.join(DONE_MARKER);
     write_atomic(&path, text.as_bytes()).with_context(|| format!("cannot write {}", path.display()))?;
@@ -538,15 +657,23 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
     std::fs::create_dir_all(&study.out).with_context(|| format!("cannot create output folder {}", study.out.display()))?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let bed_folder = study.out.join(BED_FOLDER);
-    let bed_status = status(&bed_folder, study.bed_hash, true);
+    let bed_status = status(&bed_folder, study.bed_hash, true, &study.bed.scenario);
     let statuses: Vec<Status> = study
         .cases
         .iter()
-        .map(|c| status(&study.case_folder(&c.name), c.hash, false))
+        .map(|c| status(&study.case_folder(&c.name), c.hash, false, &c.scenario))
         .collect();
+    let warm_folder = study.out.join(WARM_START_FOLDER);
+    let warm_status = study
+        .warm_start
+        .as_ref()
+        .map(|w| status(&warm_folder, w.run.hash, true, &w.run.scenario));
     let mut changed: Vec<PathBuf> = Vec::new();
     if matches!(bed_status, Status::Changed) {
         changed.push(bed_folder.clone());
+    }
+    if matches!(warm_status, Some(Status::Changed)) {
+        changed.push(warm_folder.clone());
     }
     changed.extend(
         study
@@ -570,7 +697,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
             let state = marker.state_hash;
             (Outcome::Skipped(marker), state)
         }
-        Status::Changed | Status::Pending => {
+        Status::Changed | Status::Pending | Status::Extended(_) => {
             eprintln!("study: bed started");
             let start = Instant::now();
             let bed_options = RunOptions {
@@ -585,27 +712,64 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
             (Outcome::Ran(marker), state)
         }
     };
-    let other_bed: Vec<&str> = study
+    // A run interrupted before this invocation started from the state there was then; when that
+    // state is made again now, it starts again from the new one.
+    let bed_kept = matches!(bed, Outcome::Skipped(_));
+    let (warm_start, start_state, start_kept, start_folder) = match (&study.warm_start, warm_status) {
+        (Some(shared), Some(warm_status)) => {
+            let (outcome, state, kept) = match warm_status {
+                Status::Done(marker) if marker.bed_state_hash == Some(bed_state) => {
+                    eprintln!("study: {WARM_START_FOLDER} finished before, skipped");
+                    let state = marker.state_hash;
+                    (Outcome::Skipped(marker), state, bed_kept)
+                }
+                Status::Done(m) | Status::Extended(m) if m.bed_state_hash != Some(bed_state) => {
+                    return Err(study_error(format!(
+                        "the shared warm-start state in {} was made from another bed than the one in {} now: remove it to make it again",
+                        warm_folder.display(),
+                        bed_folder.display()
+                    ))
+                    .into());
+                }
+                Status::Done(_) | Status::Changed | Status::Pending | Status::Extended(_) => {
+                    eprintln!("study: {WARM_START_FOLDER} started (drag only, to t = {} s)", shared.time);
+                    let start = Instant::now();
+                    let plan = case_plan_at(&shared.run, &study.bed_checkpoint, &warm_folder)
+                        .map_err(|problems| refused(&study.file, &shared.run, &problems))?;
+                    let warm_options = RunOptions {
+                        threads: options.threads.unwrap_or(cores),
+                        progress: options.progress,
+                        stop: options.stop.clone(),
+                    };
+                    let marker = run_into(plan, &warm_folder, warm_options, shared.run.hash, Some(bed_state), bed_kept)
+                        .with_context(|| format!("study {}: the shared warm-start run failed", study.file.display()))?;
+                    eprintln!("study: {WARM_START_FOLDER} finished in {:.1} s", start.elapsed().as_secs_f64());
+                    let state = marker.state_hash;
+                    (Outcome::Ran(marker), state, false)
+                }
+            };
+            (Some(outcome), state, kept, &warm_folder)
+        }
+        _ => (None, bed_state, bed_kept, &bed_folder),
+    };
+    let other_start: Vec<&str> = study
         .cases
         .iter()
         .zip(&statuses)
-        .filter(|(_, s)| matches!(s, Status::Done(m) if m.bed_state_hash != Some(bed_state)))
+        .filter(|(_, s)| matches!(s, Status::Done(m) | Status::Extended(m) if m.bed_state_hash != Some(start_state)))
         .map(|(c, _)| c.name.as_str())
         .collect();
-    if !other_bed.is_empty() {
+    if !other_start.is_empty() {
         return Err(study_error(format!(
-            "cases {} were run from another bed than the one in {} now: remove their folders to run them again",
-            other_bed.join(", "),
-            bed_folder.display()
+            "cases {} were run from another state than the one in {} now: remove their folders to run them again",
+            other_start.join(", "),
+            start_folder.display()
         ))
         .into());
     }
-    // A case interrupted before this invocation started from the bed there was then; when the
-    // bed is made again now, it starts again from the new one.
-    let bed_kept = matches!(bed, Outcome::Skipped(_));
     let mut pending = Vec::new();
     for (index, (case, status)) in study.cases.iter().zip(&statuses).enumerate() {
-        if matches!(status, Status::Pending) {
+        if matches!(status, Status::Pending | Status::Extended(_)) {
             pending.push((index, study.case_plan(case)?));
         }
     }
@@ -649,8 +813,8 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
                         &study.case_folder(&case.name),
                         run_options,
                         case.hash,
-                        Some(bed_state),
-                        bed_kept,
+                        Some(start_state),
+                        start_kept,
                     ) {
                         Ok(marker) => {
                             eprintln!("study: {} finished in {:.1} s", case.name, start.elapsed().as_secs_f64());
@@ -675,13 +839,14 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
         .zip(outcomes)
         .map(|(c, o)| (c.name.clone(), o.unwrap_or_else(|| Outcome::Failed("not run".into()))))
         .collect();
-    let summary = write_summary(study, &bed, &cases)?;
+    let summary = write_summary(study, &bed, warm_start.as_ref(), &cases)?;
     if let Some(signal) = stop_signal(&options.stop) {
         return Err(RunStopped::StudyInterrupted { signal }.into());
     }
     let analysis = write_study_analysis(study, &cases)?;
     Ok(StudyReport {
         bed,
+        warm_start,
         cases,
         summary,
         analysis,
@@ -735,7 +900,7 @@ fn csv_quote(s: &str) -> String {
 }
 
 /// Write `summary.csv` and `summary.md` over the finished cases.
-fn write_summary(study: &Study, bed: &Outcome, cases: &[(String, Outcome)]) -> Result<[PathBuf; 2]> {
+fn write_summary(study: &Study, bed: &Outcome, warm_start: Option<&Outcome>, cases: &[(String, Outcome)]) -> Result<[PathBuf; 2]> {
     let rows: Vec<Row> = study
         .cases
         .iter()
@@ -750,7 +915,8 @@ fn write_summary(study: &Study, bed: &Outcome, cases: &[(String, Outcome)]) -> R
             Outcome::Failed(_) => None,
         })
         .collect();
-    let per_simulated = |m: &DoneMarker| m.wall_seconds / m.simulated_seconds;
+    // A warm-started case simulated from its warm start's time on.
+    let per_simulated = |m: &DoneMarker| m.wall_seconds / (m.simulated_seconds - m.warm_start.as_ref().map_or(0.0, |w| w.time));
     let mut csv =
         String::from("case,set,steps,simulated_s,wall_s,wall_s_per_simulated_s,particle_steps_per_s,state_hash,mean_pressure_drop_Pa\n");
     for r in &rows {
@@ -773,6 +939,12 @@ fn write_summary(study: &Study, bed: &Outcome, cases: &[(String, Outcome)]) -> R
         md.push_str(&format!(
             "Bed: {} steps, {:.4} s simulated, {:.1} s wall, final state hash `{:016x}`.\n\n",
             m.steps, m.simulated_seconds, m.wall_seconds, m.state_hash
+        ));
+    }
+    if let (Some(shared), Some(Outcome::Ran(m) | Outcome::Skipped(m))) = (&study.warm_start, warm_start) {
+        md.push_str(&format!(
+            "Warm start: every case branches at t = {} s from the shared drag-only state in `{WARM_START_FOLDER}/` ({} steps from the bed, {:.1} s wall, state hash `{:016x}`); their steps and simulated time below count from t = 0, their wall seconds per simulated second from t0.\n\n",
+            shared.time, m.steps, m.wall_seconds, m.state_hash
         ));
     }
     md.push_str(
@@ -835,6 +1007,9 @@ impl StudyReport {
             Outcome::Failed(e) => format!("{name}: FAILED: {e}\n"),
         };
         let mut text = line(BED_FOLDER, &self.bed);
+        if let Some(shared) = &self.warm_start {
+            text.push_str(&line(WARM_START_FOLDER, shared));
+        }
         for (name, outcome) in &self.cases {
             text.push_str(&line(name, outcome));
         }

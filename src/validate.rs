@@ -360,7 +360,7 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
             "must lie in [0, 1]: η_t/η_n from LIGGGHTS' tangential_damping off (0) to on (1)",
         );
     }
-    let sampling = scenario
+    let mut sampling = scenario
         .output
         .sampling
         .and_then(|s| check_sampling(&mut checks, &s, &scenario, dt_ok));
@@ -427,6 +427,34 @@ pub fn validate(scenario: Scenario, file: &Path) -> Result<RunPlan, ScenarioErro
         });
     }
     let steps = (scenario.end_time / scenario.time_step).round() as u64;
+    if let (CreationSpec::WarmStart { path }, Some(state)) = (&scenario.particles.creation, &checkpoint) {
+        let problem = continuation_mismatch(state, scenario.time_step, steps, gas.as_ref()).or_else(|| {
+            (state.step == steps).then(|| {
+                format!(
+                    "its state is at t = {} s, where the scenario ends (end_time {} s): there is nothing to run",
+                    state.step as f64 * state.time_step,
+                    scenario.end_time
+                )
+            })
+        });
+        // A warm start later than the sampling's start samples from the first of its sampling
+        // steps it reaches.
+        if let Some(s) = &mut sampling
+            && s.first_step < state.step
+        {
+            s.first_step = s.next_sample_after(state.step - 1);
+        }
+        if let Some(reason) = problem {
+            return Err(ScenarioError::Invalid {
+                file: file.to_path_buf(),
+                problems: vec![Problem {
+                    field: "particles.creation.path".into(),
+                    value: path.display().to_string(),
+                    reason,
+                }],
+            });
+        }
+    }
     Ok(RunPlan {
         scenario,
         file: file.to_path_buf(),
@@ -863,7 +891,7 @@ fn check_creation(checks: &mut Checks, scenario: &Scenario, shape: &Shape, domai
             }
             None
         }
-        CreationSpec::Checkpoint { path } => {
+        CreationSpec::Checkpoint { path } | CreationSpec::WarmStart { path } => {
             let full = base.join(path);
             match Checkpoint::read(&full) {
                 Err(e) => {
@@ -879,5 +907,42 @@ fn check_creation(checks: &mut Checks, scenario: &Scenario, shape: &Shape, domai
                 },
             }
         }
+    }
+}
+
+/// Why the state `checkpoint` holds cannot be continued by a run of DEM step `time_step` (s) that
+/// ends after `steps` steps with the gas `gas`, if it cannot: another time step, a step past the
+/// end, a gas on another grid or with another turbulence model, a gas where there is none or
+/// none where there is one.
+pub fn continuation_mismatch(checkpoint: &Checkpoint, time_step: f64, steps: u64, gas: Option<&GasPlan>) -> Option<String> {
+    if checkpoint.time_step != time_step {
+        return Some(format!(
+            "it was written with a time step of {} s, the scenario's is {time_step} s",
+            checkpoint.time_step
+        ));
+    }
+    if checkpoint.step > steps {
+        return Some(format!(
+            "it is at step {} (t = {} s), past the scenario's end at step {steps}",
+            checkpoint.step,
+            checkpoint.step as f64 * time_step
+        ));
+    }
+    match (&checkpoint.gas, gas) {
+        (None, None) => None,
+        (Some(fields), Some(g)) => {
+            if fields.grid != g.grid {
+                Some(format!(
+                    "its gas grid is {:?} cells of {} m, the scenario's {:?} cells of {} m",
+                    fields.grid.dims, fields.grid.spacing, g.grid.dims, g.grid.spacing
+                ))
+            } else if fields.turbulence.is_some() != g.k_epsilon.is_some() {
+                Some("its gas and the scenario's have different turbulence models".into())
+            } else {
+                fields.field_size_mismatch()
+            }
+        }
+        (Some(_), None) => Some("it has a gas, the scenario has none".into()),
+        (None, Some(_)) => Some("it has no gas, the scenario has one".into()),
     }
 }

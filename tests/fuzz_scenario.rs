@@ -493,7 +493,7 @@ fn particle_count(plan: &RunPlan) -> Option<usize> {
     match &plan.scenario.particles.creation {
         CreationSpec::RandomInsertion { count, .. } => Some(*count),
         CreationSpec::Explicit { particles } => Some(particles.len()),
-        CreationSpec::Checkpoint { .. } => plan.checkpoint.as_ref().map(|c| c.particles.len()),
+        CreationSpec::Checkpoint { .. } | CreationSpec::WarmStart { .. } => plan.checkpoint.as_ref().map(|c| c.particles.len()),
     }
 }
 
@@ -506,9 +506,11 @@ fn build_and_step(plan: RunPlan) {
     }
     if let Ok(mut sim) = Simulation::new(plan, 1) {
         assert!(spheroflow::check::report(&sim).contains("steps"), "the check report is empty");
+        // A warm start begins at its checkpoint's step.
+        let start = sim.step_count();
         sim.step();
         sim.step();
-        assert_eq!(sim.step_count(), 2);
+        assert_eq!(sim.step_count(), start + 2);
     }
 }
 

@@ -548,3 +548,34 @@ fn a_case_that_does_not_fit_the_bed_is_refused_before_any_case_runs() {
     assert!(out.join("bed").join("done.ron").is_file(), "the bed is made and kept");
     assert!(!out.join("Drag").exists() && !out.join("Lighter").exists(), "no case folder");
 }
+
+/// A finished case whose `end_time` is raised goes on from its final state instead of being
+/// refused, and ends in the state of a study run to the later end at once (exact equality of the
+/// state hash and steps: a checkpoint holds the whole state). Any other change is still refused.
+#[test]
+fn a_finished_case_goes_on_when_its_end_time_is_raised() {
+    let tmp = TempDir::new().unwrap();
+    let short = write_study(tmp.path(), "case_mini.ron", r#"        Case(name: "Drag"),"#);
+    let out = tmp.path().join("out");
+    assert_success(&study(&short, &out, &[]));
+    let longer = r#"        Case(name: "Drag", set: {"end_time": "0.008"}),"#;
+    let direct = tmp.path().join("direct");
+    std::fs::create_dir_all(&direct).unwrap();
+    let long = write_study(&direct, "case_mini.ron", longer);
+    assert_success(&study(&long, &direct.join("out"), &[]));
+    let o = study(&long, &out, &[]);
+    assert_success(&o);
+    assert!(stderr(&o).contains("Drag started"), "{}", stderr(&o));
+    let (extended, reference) = (marker(&out.join("Drag")), marker(&direct.join("out").join("Drag")));
+    assert_eq!((extended.state_hash, extended.steps), (reference.state_hash, reference.steps));
+    assert_eq!(extended.steps, 800);
+
+    let other = write_study(
+        tmp.path(),
+        "case_mini.ron",
+        r#"        Case(name: "Drag", set: {"end_time": "0.01", "contact.friction": "0.3"}),"#,
+    );
+    let o = study(&other, &out, &[]);
+    assert!(!o.status.success(), "a case with another friction went on from the old state");
+    assert!(stderr(&o).contains("finished runs come from other scenarios"), "{}", stderr(&o));
+}

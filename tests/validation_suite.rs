@@ -2,8 +2,9 @@
 //! for CI, `validation/terminal_velocity`: one rod in rising gas at three incidences and one
 //! swinging about broadside, each checked against the closures' predictions (the case file
 //! states each reference, its source and why its tolerance is what it is). Also: a second
-//! invocation skips what finished and writes the same report, and bad cases are refused with
-//! what is wrong.
+//! invocation skips what finished and writes the same report, bad cases are refused with what is
+//! wrong, runs chain (`from`, and `warm` for the whole state), the sweep, statistics and occupancy
+//! checks read their runs, and a stopped validation says how to continue it.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -83,9 +84,10 @@ fn write_case(dir: &Path, text: &str) {
     std::fs::write(case.join("case.ron"), text).unwrap();
 }
 
-/// A check that reads a run the case does not list, a run that starts from a later one, a zero
-/// tolerance, a key the scenario does not have and a syntax error are each refused before
-/// anything runs, with the file.
+/// A check that reads a run the case does not list, a run that starts from a later one, a warm
+/// run without a run to continue, a zero tolerance, a comparison of other than two runs, a key
+/// the scenario does not have and a syntax error are each refused before anything runs, with the
+/// file.
 #[test]
 fn bad_cases_are_refused_before_anything_runs() {
     let column = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/terminal_velocity/column.ron");
@@ -104,6 +106,20 @@ fn bad_cases_are_refused_before_anything_runs() {
                    checks: [TerminalVelocity((run: "a", tolerance: 0.01, source: "s"))])"#
             ),
             "run `a` starts from `c`, which is not a run listed before it",
+        ),
+        (
+            format!(
+                r#"Validation(title: "t", about: "a", runs: [Run(name: "a", scenario: "{column}", warm: true)],
+                   checks: [TerminalVelocity((run: "a", tolerance: 0.01, source: "s"))])"#
+            ),
+            "run `a` is `warm: true` without `from`",
+        ),
+        (
+            format!(
+                r#"Validation(title: "t", about: "a", runs: [Run(name: "a", scenario: "{column}")],
+                   checks: [SameStatistics((runs: ["a"], from: 0.0, block: 0.1, sigmas: 2.0, source: "s"))])"#
+            ),
+            "SameStatistics.runs lists 1 runs: it compares two",
         ),
         (
             format!(
@@ -142,7 +158,7 @@ fn every_case_of_the_suite_loads() {
     let suite = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation");
     let cases = spheroflow::validation::cases_named(&[suite]).expect("every case loads");
     let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
-    assert_eq!(names, ["fluidised_bed", "minimum_fluidisation", "terminal_velocity"]);
+    assert_eq!(names, ["fluidised_bed", "minimum_fluidisation", "terminal_velocity", "warm_start"]);
 }
 
 /// The case in `case`, loaded, and the options that run it into `runs` on one thread.
@@ -250,4 +266,157 @@ fn a_sweep_check_reads_its_chain_of_runs() {
     assert_eq!([values[0], values[2], values[4]], [0.5, 4.0, 0.5], "{points}");
     assert!(values[1] < values[3], "packed Δp {} against fluidised {}", values[1], values[3]);
     assert_eq!(outcome.figures.len(), 1);
+}
+
+/// A warm run continues its source's whole state, so a drag-only run warm-started from a
+/// drag-only run ends as the run made in one go, and `SameStatistics` finds every block mean of
+/// the two equal (0.00 combined errors apart); against a run at a sixth of the inflow its Δp
+/// lies many combined errors away and the check fails. The occupancy check on the same samples
+/// counts every rod (the layers' `⟨n_p⟩` times the cells per layer add up to the 60 rods); the
+/// mini bed barely moves in 3 ms, so its rods all lie in the bottom layer: there is no dip and
+/// the check fails, with the empty top layers within any limit.
+#[test]
+fn a_warm_run_continues_the_state_and_same_statistics_compares_block_means() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("warm");
+    std::fs::create_dir_all(&case).unwrap();
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/study");
+    let (bed, base) = (study.join("bed_mini.ron"), study.join("case_mini.ron"));
+    let sampled = r#""output.sampling": "Some(SamplingSpec(interval: 0.0002, start: 0.002))", "output.vtk_interval": "None""#;
+    std::fs::write(
+        case.join("case.ron"),
+        format!(
+            r#"Validation(title: "warm", about: "a warm start",
+    runs: [
+        Run(name: "bed", scenario: "{bed}"),
+        Run(name: "cold", scenario: "{base}", from: Some("bed"), set: {{{sampled}}}),
+        Run(name: "slow", scenario: "{base}", from: Some("bed"), set: {{{sampled}, "gas.inflow_velocity": "0.5"}}),
+        Run(name: "shared", scenario: "{base}", from: Some("bed"), set: {{"end_time": "0.002", "output.vtk_interval": "None"}}),
+        Run(name: "warm", scenario: "{base}", from: Some("shared"), warm: true, set: {{{sampled}}}),
+    ],
+    checks: [
+        SameStatistics((runs: ["cold", "warm"], from: 0.002, block: 0.001, sigmas: 2.0, source: "the same run")),
+        SameStatistics((runs: ["cold", "slow"], from: 0.002, block: 0.001, sigmas: 2.0, source: "another inflow")),
+        Occupancy((run: "cold", from: 0.002, dip_below: 0.01, dilute_above: 0.08, dilute_limit: 1.0, source: "the top layer")),
+    ])"#,
+            bed = bed.display(),
+            base = base.display()
+        ),
+    )
+    .unwrap();
+    let (loaded, options) = case_on_one_thread(&case, &dir.path().join("runs"));
+    let runs = spheroflow::validation::run_case(&loaded, &options).unwrap();
+    let (cold, slow, warm) = (&runs[1], &runs[2], &runs[4]);
+    assert_eq!(warm.marker.state_hash, cold.marker.state_hash, "the warm run ends as the cold one");
+    assert_eq!(warm.marker.warm_start.as_ref().map(|w| w.time), Some(0.002));
+    let same = loaded.spec.checks[0].evaluate(&[cold, warm]).unwrap();
+    assert!(same.pass, "{same:?}");
+    assert!(
+        same.measured.starts_with("largest difference 0.00 combined errors"),
+        "{}",
+        same.measured
+    );
+    let other = loaded.spec.checks[1].evaluate(&[cold, slow]).unwrap();
+    assert!(!other.pass, "{other:?}");
+    assert!(other.measured.ends_with("(mean Δp)"), "{}", other.measured);
+    let top = loaded.spec.checks[2].evaluate(&[cold]).unwrap();
+    let layers = top.notes.iter().find(|n| n.starts_with("⟨n_p⟩ per layer")).unwrap();
+    let counted: f64 = layers
+        .split(", ")
+        .map(|l| l.rsplit(": ").next().unwrap().parse::<f64>().unwrap())
+        .sum::<f64>()
+        * 4.0;
+    assert!(
+        (counted - 60.0).abs() < 0.05,
+        "{counted} rods counted over 2 × 2 cells per layer: {layers}"
+    );
+    assert!(!top.pass, "{top:?}");
+    assert!(top.measured.starts_with("15.00 below 0.01 m against 0.00"), "{}", top.measured);
+    assert!(top.measured.contains("at most 0.00 above 0.08 m"), "{}", top.measured);
+    assert_eq!(top.figures.len(), 1);
+}
+
+/// SIGTERM stops `spheroflow validate`: the run going on writes a checkpoint and the command
+/// exits with 128 + 15, naming the case, the run and the command that continues it (not `run
+/// --resume`, which does not know the case); the same command then continues the run to the
+/// state of a run never stopped (exact equality of the final state hash).
+#[test]
+fn a_validation_stopped_by_sigterm_says_how_to_continue() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/study");
+    let write = |name: &str| {
+        let case = dir.path().join(name);
+        std::fs::create_dir_all(&case).unwrap();
+        std::fs::write(
+            case.join("case.ron"),
+            format!(
+                r#"Validation(title: "stop", about: "a run stopped",
+    runs: [Run(name: "bed", scenario: "{}"), Run(name: "long", scenario: "{}", from: Some("bed"), set: {{"end_time": "0.3", "output.vtk_interval": "None"}})],
+    checks: [MeanPressureDrop((run: "long", from: 0.1, block: 0.1, tolerance: 1.0, source: "not read"))])"#,
+                study.join("bed_mini.ron").display(),
+                study.join("case_mini.ron").display()
+            ),
+        )
+        .unwrap();
+        case
+    };
+    let (reference, stopped) = (write("reference"), write("stopped"));
+    let runs = dir.path().join("runs");
+    let results = dir.path().join("results");
+    let args = |case: &Path| -> Vec<String> {
+        [
+            case.to_str().unwrap(),
+            "--runs",
+            runs.to_str().unwrap(),
+            "--results",
+            results.to_str().unwrap(),
+            "--threads",
+            "1",
+        ]
+        .map(str::to_string)
+        .to_vec()
+    };
+    let reference_run = Command::new(env!("CARGO_BIN_EXE_spheroflow"))
+        .arg("validate")
+        .args(args(&reference))
+        .output()
+        .unwrap();
+    assert!(reference_run.status.code().is_some(), "{}", text(&reference_run.stderr));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spheroflow"))
+        .arg("validate")
+        .args(args(&stopped))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let log = runs.join("stopped").join("long").join("log.csv");
+    while child.try_wait().unwrap().is_none() && std::fs::read_to_string(&log).map_or(0, |t| t.lines().count()) < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(
+        Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = child.wait_with_output().unwrap();
+    let said = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(128 + 15), "{said}");
+    assert!(
+        said.contains("validation case stopped stopped by signal 15")
+            && said.contains("of run long")
+            && said.contains("the same `spheroflow validate` command with the same --runs continues it"),
+        "{said}"
+    );
+    assert!(!said.contains("--resume"), "{said}");
+    Command::new(env!("CARGO_BIN_EXE_spheroflow"))
+        .arg("validate")
+        .args(args(&stopped))
+        .output()
+        .unwrap();
+    let marker = |case: &str| -> spheroflow::study::DoneMarker {
+        ron::from_str(&std::fs::read_to_string(runs.join(case).join("long").join("done.ron")).unwrap()).unwrap()
+    };
+    assert_eq!(marker("stopped").state_hash, marker("reference").state_hash);
 }

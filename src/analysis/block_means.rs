@@ -75,15 +75,27 @@ impl BlockSummaries {
             self.blocks.first().map_or(0.0, |b| b.1 - b.0),
             self.blocks.first().map_or(0.0, |b| b.0)
         );
-        let Some((_, _, first)) = self.blocks.first() else {
-            return out;
-        };
-        for (k, (label, unit, _)) in quantities(first).iter().enumerate() {
-            let values: Vec<f64> = self.blocks.iter().map(|b| quantities(&b.2)[k].2).collect();
-            let (mean, error) = mean_and_error(&values);
+        for (label, unit, mean, error) in self.means() {
             let _ = writeln!(out, "| {} | {mean:.5e} ± {error:.2e} | {unit} |", label.replace('|', "\\|"));
         }
         out
+    }
+
+    /// Each number's name, unit, mean over the blocks and standard error ([`mean_and_error`]);
+    /// none without blocks.
+    pub fn means(&self) -> Vec<(&'static str, &'static str, f64, f64)> {
+        let Some((_, _, first)) = self.blocks.first() else {
+            return Vec::new();
+        };
+        quantities(first)
+            .iter()
+            .enumerate()
+            .map(|(k, (label, unit, _))| {
+                let values: Vec<f64> = self.blocks.iter().map(|b| quantities(&b.2)[k].2).collect();
+                let (mean, error) = mean_and_error(&values);
+                (*label, *unit, mean, error)
+            })
+            .collect()
     }
 }
 

@@ -2,7 +2,8 @@
 //!
 //! `Validation(title: "...", about: "...", runs: [Run(...), ...], checks: [...])`. Each run is a
 //! scenario file (relative to the case folder) with keys set by their dotted paths, as a study's
-//! case; `from: Some("NAME")` starts it from the final state of an earlier run of the case.
+//! case; `from: Some("NAME")` starts it from the final state of an earlier run of the case
+//! (its particles, or with `warm: true` its whole state, gas and time included).
 //! Runs go into `RUNS/NAME/RUN`, one after another in the order written. A finished run (its
 //! `done.ron` written for the same scenario text and, with `from`, the same start state) is
 //! skipped; an interrupted one continues from its checkpoint; a finished run of another scenario
@@ -12,7 +13,7 @@ use super::check::Check;
 use super::finished_run::FinishedRun;
 use crate::key_settings::{KeySettings, resolved_text, set_keys};
 use crate::parse::{read_ron, read_scenario};
-use crate::run::{FINAL_CHECKPOINT, RunOptions};
+use crate::run::{FINAL_CHECKPOINT, RunOptions, RunStopped};
 use crate::scenario::{CreationSpec, Scenario};
 use crate::study::{Status, check_name, run_into, status, text_hash};
 use crate::validate::validate;
@@ -52,6 +53,10 @@ pub struct RunSpec {
     /// An earlier run whose final state this one starts from (its `particles.creation` is replaced).
     #[serde(default)]
     pub from: Option<String>,
+    /// With `from`: continue that run's whole state, its gas and time included (a warm start),
+    /// instead of starting its particles in a new gas at t = 0.
+    #[serde(default)]
+    pub warm: bool,
     /// Keys to set, dotted path to RON text, in the order written.
     #[serde(default)]
     pub set: KeySettings,
@@ -130,6 +135,12 @@ impl ValidationCase {
                     run.name
                 )));
             }
+            if run.warm && run.from.is_none() {
+                return Err(refuse(format!(
+                    "run `{}` is `warm: true` without `from`: a warm start continues the state of an earlier run",
+                    run.name
+                )));
+            }
             if !names.insert(run.name.to_ascii_lowercase()) {
                 return Err(refuse(format!("run name `{}` is used twice", run.name)));
             }
@@ -195,8 +206,11 @@ pub fn run_case(case: &ValidationCase, options: &CaseOptions) -> Result<Vec<Fini
                     .iter()
                     .find(|r| r.name.eq_ignore_ascii_case(from))
                     .context("a run starts from one not made before it")?;
-                scenario.particles.creation = CreationSpec::Checkpoint {
-                    path: source.folder.join(FINAL_CHECKPOINT),
+                let path = source.folder.join(FINAL_CHECKPOINT);
+                scenario.particles.creation = if run.warm {
+                    CreationSpec::WarmStart { path }
+                } else {
+                    CreationSpec::Checkpoint { path }
                 };
                 Some(source.marker.state_hash)
             }
@@ -205,7 +219,7 @@ pub fn run_case(case: &ValidationCase, options: &CaseOptions) -> Result<Vec<Fini
         let plan = validate(scenario, &file).with_context(context)?;
         let hash = text_hash(&resolved_text(&plan.scenario).context("cannot write out the scenario")?);
         let folder = root.join(&run.name);
-        let marker = match status(&folder, hash, true) {
+        let marker = match status(&folder, hash, true, &plan.scenario) {
             Status::Done(marker) if marker.bed_state_hash == source => {
                 eprintln!("validation {}: {} finished before, skipped", case.name, run.name);
                 marker
@@ -215,7 +229,12 @@ pub fn run_case(case: &ValidationCase, options: &CaseOptions) -> Result<Vec<Fini
                 context(),
                 folder.display()
             ),
-            Status::Pending => {
+            Status::Extended(marker) if marker.bed_state_hash != source => bail!(
+                "{}: {} holds a finished run of another start state than the case's now; remove it to run it again, or choose other --runs",
+                context(),
+                folder.display()
+            ),
+            Status::Pending | Status::Extended(_) => {
                 eprintln!("validation {}: {} started", case.name, run.name);
                 let start = Instant::now();
                 let run_options = RunOptions {
@@ -223,7 +242,21 @@ pub fn run_case(case: &ValidationCase, options: &CaseOptions) -> Result<Vec<Fini
                     progress: options.progress,
                     stop: options.stop.clone(),
                 };
-                let marker = run_into(plan.clone(), &folder, run_options, hash, source, true).with_context(context)?;
+                let marker =
+                    run_into(plan.clone(), &folder, run_options, hash, source, true).map_err(|e| match e.downcast::<RunStopped>() {
+                        Ok(RunStopped::Interrupted {
+                            signal, time, checkpoint, ..
+                        }) => RunStopped::ValidationInterrupted {
+                            signal,
+                            case: case.name.clone(),
+                            run: run.name.clone(),
+                            time,
+                            checkpoint,
+                        }
+                        .into(),
+                        Ok(other) => anyhow::Error::from(other).context(context()),
+                        Err(e) => e.context(context()),
+                    })?;
                 eprintln!(
                     "validation {}: {} finished in {:.1} s",
                     case.name,

@@ -3,8 +3,10 @@
 
 use super::finished_run::FinishedRun;
 use super::minimum_fluidisation::MinimumFluidisation;
+use super::occupancy_profile::Occupancy;
 use super::outcome::CheckOutcome;
 use super::pressure_drop::{BubblingPeriod, MeanPressureDrop};
+use super::same_statistics::SameStatistics;
 use super::terminal_velocity::{Broadside, TerminalVelocity};
 use anyhow::Result;
 use serde::Deserialize;
@@ -22,6 +24,10 @@ pub enum Check {
     BubblingPeriod(BubblingPeriod),
     /// `U_mf` from a sweep of runs at stepped inflow velocities.
     MinimumFluidisation(MinimumFluidisation),
+    /// The occupancy profile's dip at the bottom and dilute top (Fig. 5), with the bed height.
+    Occupancy(Occupancy),
+    /// Two runs whose block-mean statistics agree within their scatter.
+    SameStatistics(SameStatistics),
 }
 
 impl Check {
@@ -33,6 +39,8 @@ impl Check {
             Self::MeanPressureDrop(c) => vec![&c.run],
             Self::BubblingPeriod(c) => vec![&c.run],
             Self::MinimumFluidisation(c) => c.runs.iter().map(String::as_str).collect(),
+            Self::SameStatistics(c) => c.runs.iter().map(String::as_str).collect(),
+            Self::Occupancy(c) => vec![&c.run],
         }
     }
 
@@ -60,6 +68,16 @@ impl Check {
                 } else {
                     Ok(())
                 }),
+            Self::Occupancy(c) => positive("Occupancy.dip_below", c.dip_below)
+                .and(positive("Occupancy.dilute_above", c.dilute_above))
+                .and(positive("Occupancy.dilute_limit", c.dilute_limit)),
+            Self::SameStatistics(c) => positive("SameStatistics.sigmas", c.sigmas)
+                .and(positive("SameStatistics.block", c.block))
+                .and(if c.runs.len() == 2 {
+                    Ok(())
+                } else {
+                    Err(format!("SameStatistics.runs lists {} runs: it compares two", c.runs.len()))
+                }),
         }
     }
 
@@ -71,6 +89,8 @@ impl Check {
             Self::MeanPressureDrop(c) => c.evaluate(runs[0]),
             Self::BubblingPeriod(c) => c.evaluate(runs[0]),
             Self::MinimumFluidisation(c) => c.evaluate(runs),
+            Self::SameStatistics(c) => c.evaluate(runs),
+            Self::Occupancy(c) => c.evaluate(runs[0]),
         }
     }
 }

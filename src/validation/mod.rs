@@ -11,9 +11,11 @@ pub mod case;
 pub mod check;
 pub mod finished_run;
 pub mod minimum_fluidisation;
+pub mod occupancy_profile;
 pub mod outcome;
 pub mod pressure_drop;
 pub mod report;
+pub mod same_statistics;
 pub mod terminal_velocity;
 
 pub use case::{CaseOptions, ValidationCase, run_case};
