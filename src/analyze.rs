@@ -214,20 +214,18 @@ pub fn analyze(run_dir: &Path, window: Window, cell_size: Option<f64>, block: Op
     })
 }
 
-/// The sample file of the run in `run_dir`, open, and its records from `from` on.
-fn samples_from(run_dir: &Path, from: f64) -> Result<(SampleReader, Range<usize>), AnalyzeError> {
+/// The sample file of the run in `run_dir`, open, and its records from `from` on (all of them
+/// without).
+fn samples_from(run_dir: &Path, from: Option<f64>) -> Result<(SampleReader, Range<usize>), AnalyzeError> {
     let reader = SampleReader::open(&run_dir.join(SAMPLES_FILE))?;
-    let window = Window {
-        from: Some(from),
-        to: None,
-    };
+    let window = Window { from, to: None };
     let range = select(&reader, window)?;
     Ok((reader, range))
 }
 
 /// The analyses of the samples of the run in `run_dir` from `from` on, on its scenario's grid.
 pub fn window_analysis(run_dir: &Path, from: f64) -> Result<RunAnalysis, AnalyzeError> {
-    let (reader, range) = samples_from(run_dir, from)?;
+    let (reader, range) = samples_from(run_dir, Some(from))?;
     match analysis_of(run_dir, None, &reader, range)? {
         (_, Some(e)) => Err(e.into()),
         (analysis, None) => Ok(analysis),
@@ -235,8 +233,8 @@ pub fn window_analysis(run_dir: &Path, from: f64) -> Result<RunAnalysis, Analyze
 }
 
 /// The summaries of each whole block of `block` seconds of the samples of the run in `run_dir`
-/// from `from` on (see [`blocks_of`]).
-pub fn block_summaries(run_dir: &Path, from: f64, block: f64) -> Result<BlockSummaries, AnalyzeError> {
+/// from `from` on, or from its first sample (see [`blocks_of`]).
+pub fn block_summaries(run_dir: &Path, from: Option<f64>, block: f64) -> Result<BlockSummaries, AnalyzeError> {
     let (reader, range) = samples_from(run_dir, from)?;
     blocks_of(run_dir, None, &reader, range, block)
 }

@@ -16,7 +16,7 @@
 //! mixed: the message names the folder to remove.
 
 use crate::analysis::study_analysis::StudyAnalysis;
-use crate::analyze::{ANALYSIS_DIR, whole_run_analysis};
+use crate::analyze::{ANALYSIS_DIR, block_summaries, whole_run_analysis};
 use crate::atomic::write_atomic;
 use crate::error::{Problem, ScenarioError};
 use crate::key_settings::{KeySettings, resolved_text, set_keys};
@@ -57,6 +57,10 @@ pub struct StudySpec {
     /// without it every case starts from the bed).
     #[serde(default)]
     pub warm_start: Option<WarmStartSpec>,
+    /// Judge the findings against the scatter between blocks of this many seconds of each case's
+    /// samples (optional; without it they compare the means over the whole window).
+    #[serde(default)]
+    pub block: Option<f64>,
     /// The variants.
     pub cases: Vec<CaseSpec>,
 }
@@ -157,6 +161,8 @@ pub struct Study {
     pub bed_checkpoint: PathBuf,
     /// The shared drag-only run the cases branch from, with a warm start.
     pub warm_start: Option<SharedStart>,
+    /// Length of the blocks the findings are judged against (s).
+    pub block: Option<f64>,
     /// The cases, in the order of the file.
     pub cases: Vec<PreparedCase>,
 }
@@ -306,6 +312,9 @@ impl Study {
         if spec.cases.is_empty() {
             return Err(study_error("it lists no cases".into()));
         }
+        if let Some(block) = spec.block.filter(|b| !(b.is_finite() && *b > 0.0)) {
+            return Err(study_error(format!("block = {block} s: the blocks must be a time > 0")));
+        }
         let mut seen = BTreeSet::new();
         for case in &spec.cases {
             if let Some(message) = check_name(&case.name, "case") {
@@ -399,6 +408,7 @@ impl Study {
             bed_hash,
             bed_checkpoint,
             warm_start,
+            block: spec.block,
             cases,
         })
     }
@@ -857,6 +867,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
 /// study's findings; the files written (none when no case sampled).
 fn write_study_analysis(study: &Study, cases: &[(String, Outcome)]) -> Result<Vec<PathBuf>> {
     let mut analyses = Vec::new();
+    let mut blocks = Vec::new();
     for (name, outcome) in cases {
         if matches!(outcome, Outcome::Failed(_)) {
             continue;
@@ -866,13 +877,23 @@ fn write_study_analysis(study: &Study, cases: &[(String, Outcome)]) -> Result<Ve
             whole_run_analysis(&folder).with_context(|| format!("cannot analyse case {name} in {}", folder.display()))?
         {
             analyses.push((name.clone(), analysis));
+            if let Some(block) = study.block {
+                let summaries =
+                    block_summaries(&folder, None, block).with_context(|| format!("cannot cut case {name} into blocks of {block} s"))?;
+                summaries.write(&folder.join(ANALYSIS_DIR), name)?;
+                blocks.push(summaries);
+            }
         }
     }
     if analyses.is_empty() {
         return Ok(Vec::new());
     }
     let dir = study.out.join(ANALYSIS_DIR);
-    Ok(StudyAnalysis::new(analyses)?.write(&dir)?)
+    let mut analysis = StudyAnalysis::new(analyses)?;
+    if study.block.is_some() {
+        analysis = analysis.with_blocks(blocks)?;
+    }
+    Ok(analysis.write(&dir)?)
 }
 
 /// Column of the pressure drop in a run's `log.csv` (see [`crate::run_log::GAS_COLUMNS`]).

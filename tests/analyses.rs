@@ -567,6 +567,79 @@ fn study_findings_and_files() {
     assert!(StudyAnalysis::new(Vec::new()).is_err());
 }
 
+/// The findings against the scatter between blocks, from designed block values whose means and
+/// standard errors are worked by hand (s/√n with the n − 1 deviation, n = 4):
+/// - Drag's mid-bed speeds 0.10, 0.12, 0.08, 0.10: mean 0.10, error 0.0082;
+/// - L_Zast's 0.30, 0.32, 0.28, 0.30: mean 0.30, 0.2 above Drag with a combined error of 0.0115:
+///   holds;
+/// - L_Sanj's 0.05, 0.20, 0.00, 0.15: mean 0.10, the same as Drag: within the scatter;
+/// - the angular momentum is set equal to the speeds: T_Zast's mean 0.02 lies 0.08 ± 0.0115
+///   below Drag's, so Zastawny torque damps it (holds);
+/// - every block has the shares 0.2 along and 0.1 across, without scatter.
+#[test]
+fn study_findings_against_block_scatter() {
+    use spheroflow::analysis::block_means::BlockSummaries;
+    use spheroflow::analysis::run_analysis::RunSummary;
+    let blocks = |speeds: [f64; 4]| BlockSummaries {
+        blocks: speeds
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| {
+                let summary = RunSummary {
+                    samples: 10,
+                    mean_bed_height: 0.2,
+                    mean_pressure_drop: 1000.0,
+                    mid_bed_speed: v,
+                    fraction_along: 0.2,
+                    fraction_across: 0.1,
+                    mean_angular_momentum: v,
+                    bubbling: Err("none".into()),
+                };
+                (k as f64, k as f64 + 1.0, summary)
+            })
+            .collect(),
+    };
+    let cases = vec![
+        ("Drag".to_string(), case(Vec3::Z, 0.1, 2.0)),
+        ("L_Zast".to_string(), case(Vec3::Z, 0.3, 3.0)),
+        ("L_Sanj".to_string(), case(Vec3::Z, 0.05, 3.0)),
+        ("T_Zast".to_string(), case(Vec3::X, 0.12, 1.0)),
+    ];
+    let study = StudyAnalysis::new(cases)
+        .unwrap()
+        .with_blocks(vec![
+            blocks([0.10, 0.12, 0.08, 0.10]),
+            blocks([0.30, 0.32, 0.28, 0.30]),
+            blocks([0.05, 0.20, 0.00, 0.15]),
+            blocks([0.02, 0.04, 0.00, 0.02]),
+        ])
+        .unwrap();
+    let findings = study.findings();
+    let find = |start: &str| findings.iter().find(|f| f.claim.starts_with(start)).unwrap();
+    let zastawny = find("Zastawny lift raises v_z");
+    assert_eq!(zastawny.verdict, Verdict::Holds, "{}", zastawny.line());
+    assert!(
+        zastawny.comparison.contains("difference 0.2000 ± 0.01155 (4 blocks)"),
+        "{}",
+        zastawny.line()
+    );
+    assert_eq!(find("Sanjeevi lift raises v_z").verdict, Verdict::WithinScatter);
+    assert_eq!(find("Zastawny torque damps the angular").verdict, Verdict::Holds);
+    // Orientation: every block has along 0.2 and across 0.1 with no scatter, so along holds and
+    // "turns across" does not.
+    assert_eq!(find("With drag only").verdict, Verdict::Holds);
+    assert_eq!(find("Zastawny torque turns").verdict, Verdict::DoesNotHold);
+    // Equal shares with no scatter: a difference of exactly zero is within it.
+    assert_eq!(find("Zastawny torque lowers the share along").verdict, Verdict::WithinScatter);
+    let one_block = BlockSummaries {
+        blocks: blocks([0.1, 0.1, 0.1, 0.1]).blocks[..1].to_vec(),
+    };
+    let refused = StudyAnalysis::new(vec![("Drag".to_string(), case(Vec3::Z, 0.1, 2.0))])
+        .unwrap()
+        .with_blocks(vec![one_block]);
+    assert!(refused.is_err(), "one block gives no scatter");
+}
+
 /// A run with no sample in its window writes every file (NaN results as empty CSV cells) and
 /// says why in its notes; a sample before `from_time` is skipped.
 #[test]

@@ -183,9 +183,46 @@ fn tiny_study_runs_the_seven_force_cases_end_to_end() {
         .filter(|l| l.starts_with("- ") && (l.ends_with(": holds") || l.ends_with(": does not hold")))
         .count();
     assert_eq!(
-        verdicts, 16,
-        "every finding of the paper is judged from the seven cases:\n{findings}"
+        verdicts, 20,
+        "every finding of the paper (16) and of the orientation shares (4) is judged from the seven cases:\n{findings}"
     );
+}
+
+/// With `block`, the findings are judged against the scatter between blocks: each case's
+/// `analysis/blocks.md` is written and each finding gives its block means with their errors. A
+/// case with no force beside drag (named as a lift case) is the drag case itself, so "lift raises
+/// v_z" differs by exactly zero and is within the scatter, never holds; a bad block length is
+/// refused before anything runs.
+#[test]
+fn a_study_with_blocks_judges_its_findings_against_the_scatter() {
+    let tmp = TempDir::new().unwrap();
+    let sampled = r#"set: {"output.sampling": "Some(SamplingSpec(interval: 0.0002, start: 0.001))"}"#;
+    let cases = format!("        Case(name: \"Drag\", {sampled}),\n        Case(name: \"L_Zast\", {sampled}),");
+    let file = write_study(tmp.path(), "case_mini.ron", &cases);
+    let text = std::fs::read_to_string(&file)
+        .unwrap()
+        .replace("    cases: [", "    block: Some(0.001),\n    cases: [");
+    std::fs::write(&file, &text).unwrap();
+    let out = tmp.path().join("out");
+    assert_success(&study(&file, &out, &[]));
+    assert!(out.join("Drag").join("analysis").join("blocks.md").is_file());
+    let findings = std::fs::read_to_string(out.join("analysis").join("summary.md")).unwrap();
+    let lift = findings
+        .lines()
+        .find(|l| l.starts_with("- Zastawny lift raises v_z in the middle of the bed"))
+        .unwrap();
+    assert!(lift.contains("difference 0 ± ") && lift.contains("(4 blocks)"), "{lift}");
+    assert!(lift.ends_with(": within scatter"), "{lift}");
+    assert!(
+        findings.contains("Judged against the scatter between blocks of 0.001 s"),
+        "{findings}"
+    );
+
+    std::fs::write(&file, text.replace("block: Some(0.001)", "block: Some(0.0)")).unwrap();
+    let o = study(&file, &tmp.path().join("bad"), &[]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("block = 0 s: the blocks must be a time > 0"), "{}", stderr(&o));
+    assert!(!tmp.path().join("bad").join("bed").exists());
 }
 
 /// Resume: a second invocation runs nothing and rewrites no marker; with one case's marker

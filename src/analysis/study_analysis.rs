@@ -3,7 +3,14 @@
 //! point) checked one by one from the numbers. Cases are named as in
 //! `scenarios/paper/study_tiny.ron`: `Drag`, `L_Zast`, `L_Sanj`, `T_Zast`, `T_Sanj`, `All_Zast`,
 //! `All_Sanj`; a finding whose cases are missing is reported as not tested.
+//!
+//! With the cases' block summaries ([`StudyAnalysis::with_blocks`]) each finding is judged
+//! against the scatter between blocks: a claim `a > b` holds when the block means differ by more
+//! than twice their combined standard error `√(e_a² + e_b²)`, does not hold when they differ the
+//! other way by as much, and is within the scatter otherwise; an orientation claim compares the
+//! shares of rods with `|u_z| > 0.9` and `|u_z| < 0.1` (bands of equal width in `|u_z|`).
 
+use super::block_means::{BlockSummaries, mean_and_error};
 use super::orientation::{BINS, OrientationDistribution};
 use super::run_analysis::{MARKDOWN_HEADER, RunAnalysis, RunSummary, SUMMARY_HEADER};
 use super::{AnalysisError, angular_momentum_map, occupancy, orientation, orientation_map, time_series, velocity_profile, write_text};
@@ -16,6 +23,8 @@ pub enum Verdict {
     Holds,
     /// The numbers disagree with the paper.
     DoesNotHold,
+    /// The difference lies within twice its combined standard error between blocks.
+    WithinScatter,
     /// The finding could not be checked, and why (missing cases, no data).
     NotTested(String),
 }
@@ -37,6 +46,7 @@ impl Finding {
         let verdict = match &self.verdict {
             Verdict::Holds => "holds".to_string(),
             Verdict::DoesNotHold => "does not hold".to_string(),
+            Verdict::WithinScatter => "within scatter".to_string(),
             Verdict::NotTested(why) => format!("not tested: {why}"),
         };
         if self.comparison.is_empty() {
@@ -53,6 +63,8 @@ pub struct StudyAnalysis {
     cases: Vec<(String, RunAnalysis)>,
     /// Each case's summary, made once (the bubbling period's transform is not free).
     summaries: Vec<RunSummary>,
+    /// Each case's block summaries, when the findings are judged against their scatter.
+    blocks: Option<Vec<BlockSummaries>>,
 }
 
 /// Which part of `f_p` holds its peak.
@@ -87,7 +99,41 @@ impl StudyAnalysis {
             }
         }
         let summaries = cases.iter().map(|(_, a)| a.summary()).collect();
-        Ok(Self { cases, summaries })
+        Ok(Self {
+            cases,
+            summaries,
+            blocks: None,
+        })
+    }
+
+    /// The study with each case's block summaries (in the order of the cases, each of at least
+    /// two blocks), to judge the findings against the scatter between blocks.
+    pub fn with_blocks(mut self, blocks: Vec<BlockSummaries>) -> Result<Self, AnalysisError> {
+        if blocks.len() != self.cases.len() {
+            return Err(AnalysisError::Grid(format!(
+                "{} block summaries for {} cases",
+                blocks.len(),
+                self.cases.len()
+            )));
+        }
+        if let Some(((name, _), b)) = self.cases.iter().zip(&blocks).find(|(_, b)| b.blocks.len() < 2) {
+            return Err(AnalysisError::Grid(format!(
+                "case {name} has {} block(s): the scatter needs at least two",
+                b.blocks.len()
+            )));
+        }
+        self.blocks = Some(blocks);
+        Ok(self)
+    }
+
+    /// The mean over the blocks of `value` of case `name`, its standard error and the number of
+    /// blocks, when the study has blocks.
+    fn block_mean(&self, name: &str, value: &impl Fn(&RunSummary) -> f64) -> Option<(f64, f64, usize)> {
+        let k = self.cases.iter().position(|(n, _)| n == name)?;
+        let blocks = &self.blocks.as_ref()?[k].blocks;
+        let values: Vec<f64> = blocks.iter().map(|b| value(&b.2)).collect();
+        let (mean, error) = mean_and_error(&values);
+        Some((mean, error, values.len()))
     }
 
     /// The analysis of the case `name`.
@@ -116,8 +162,28 @@ impl StudyAnalysis {
         Ok(values)
     }
 
-    /// The finding `claim` that `a > b` for the quantity `what` (unit `unit`) of the summaries.
+    /// The finding `claim` that `a > b` for the quantity `what` (unit `unit`) of the summaries,
+    /// or of the block means against their scatter when the study has blocks.
     fn greater(&self, claim: &str, what: &str, unit: &str, [a, b]: [&str; 2], value: impl Fn(&RunSummary) -> f64) -> Finding {
+        if let Err(why) = self.values([a, b], &value) {
+            return not_tested(claim, why);
+        }
+        if let (Some((ma, ea, n)), Some((mb, eb, _))) = (self.block_mean(a, &value), self.block_mean(b, &value)) {
+            let (difference, error) = (ma - mb, ea.hypot(eb));
+            return Finding {
+                claim: claim.into(),
+                comparison: format!(
+                    "{what} {a} {} ± {} > {b} {} ± {} {unit}; difference {} ± {} ({n} blocks)",
+                    number(ma),
+                    number(ea),
+                    number(mb),
+                    number(eb),
+                    number(difference),
+                    number(error)
+                ),
+                verdict: against_scatter(difference, error),
+            };
+        }
         match self.values([a, b], value) {
             Err(why) => not_tested(claim, why),
             Ok([va, vb]) => Finding {
@@ -131,7 +197,27 @@ impl StudyAnalysis {
     /// The finding `claim` that the torque case `torque` changes the mid-bed `⟨|v_z|⟩` of `Drag`
     /// by less than the lift case `lift` does.
     fn torque_leaves_speed(&self, claim: &str, torque: &str, lift: &str) -> Finding {
-        match self.values(["Drag", torque, lift], |s| s.mid_bed_speed) {
+        let speed = |s: &RunSummary| s.mid_bed_speed;
+        if let (Ok(_), Some((md, ed, n)), Some((mt, et, _)), Some((ml, el, _))) = (
+            self.values(["Drag", torque, lift], speed),
+            self.block_mean("Drag", &speed),
+            self.block_mean(torque, &speed),
+            self.block_mean(lift, &speed),
+        ) {
+            let margin = (ml - md).abs() - (mt - md).abs();
+            return Finding {
+                claim: claim.into(),
+                comparison: format!(
+                    "mid-bed ⟨|v_z|⟩ change from Drag: |{torque} − Drag| = {} < |{lift} − Drag| = {} m/s; margin {} ± {} ({n} blocks)",
+                    number((mt - md).abs()),
+                    number((ml - md).abs()),
+                    number(margin),
+                    number((ed * ed + et * et + el * el).sqrt())
+                ),
+                verdict: against_scatter(margin, (ed * ed + et * et + el * el).sqrt()),
+            };
+        }
+        match self.values(["Drag", torque, lift], speed) {
             Err(why) => not_tested(claim, why),
             Ok([drag, t, l]) => Finding {
                 claim: claim.into(),
@@ -163,6 +249,27 @@ impl StudyAnalysis {
             Peak::Along => !(2..BINS - 2).contains(&best),
             Peak::Across => (centre_bin - 2..centre_bin + 2).contains(&best),
         };
+        let (along, across) = (|s: &RunSummary| s.fraction_along, |s: &RunSummary| s.fraction_across);
+        if let (Some((ma, ea, n)), Some((mc, ec, _))) = (self.block_mean(case, &along), self.block_mean(case, &across)) {
+            let wanted = match peak {
+                Peak::Along => ma - mc,
+                Peak::Across => mc - ma,
+            };
+            return Finding {
+                claim: claim.into(),
+                comparison: format!(
+                    "{case}: share with |u_z| > 0.9 {} ± {}, with |u_z| < 0.1 {} ± {} ({n} blocks); largest f_p {} in {} ≤ u_z < {}",
+                    number(ma),
+                    number(ea),
+                    number(mc),
+                    number(ec),
+                    number(f[best]),
+                    number(lo),
+                    number(hi)
+                ),
+                verdict: against_scatter(wanted, ea.hypot(ec)),
+            };
+        }
         Finding {
             claim: claim.into(),
             comparison: format!(
@@ -182,11 +289,14 @@ impl StudyAnalysis {
         self.cases.iter().map(|(n, a)| (n.as_str(), f(a))).collect()
     }
 
-    /// The paper's findings (SPEC §7), checked from the summaries.
+    /// The paper's 16 findings (SPEC §7) and 4 on the orientation shares, checked from the
+    /// summaries, or from the block means against their scatter when the study has blocks.
     pub fn findings(&self) -> Vec<Finding> {
         let speed = |s: &RunSummary| s.mid_bed_speed;
         let spin = |s: &RunSummary| s.mean_angular_momentum;
         let (v, l) = ("mid-bed ⟨|v_z|⟩", "⟨|I ω|⟩");
+        let (along, across) = (|s: &RunSummary| s.fraction_along, |s: &RunSummary| s.fraction_across);
+        let (along_text, across_text) = ("share with |u_z| > 0.9", "share with |u_z| < 0.1");
         vec![
             self.greater(
                 "Zastawny lift raises v_z in the middle of the bed",
@@ -244,6 +354,36 @@ impl StudyAnalysis {
                 "All_Sanj",
                 Peak::Across,
             ),
+            // The shift the paper describes ("from along the flow to across it"), as the change
+            // of each share from Drag, which shows where f_p's largest bin stays at ±1.
+            self.greater(
+                "Zastawny torque lowers the share along the flow",
+                along_text,
+                "",
+                ["Drag", "T_Zast"],
+                along,
+            ),
+            self.greater(
+                "Zastawny torque raises the share across the flow",
+                across_text,
+                "",
+                ["T_Zast", "Drag"],
+                across,
+            ),
+            self.greater(
+                "Sanjeevi torque lowers the share along the flow",
+                along_text,
+                "",
+                ["Drag", "T_Sanj"],
+                along,
+            ),
+            self.greater(
+                "Sanjeevi torque raises the share across the flow",
+                across_text,
+                "",
+                ["T_Sanj", "Drag"],
+                across,
+            ),
             self.greater("Zastawny lift raises the angular momentum", l, "kg m²/s", ["L_Zast", "Drag"], spin),
             self.greater("Sanjeevi lift raises the angular momentum", l, "kg m²/s", ["L_Sanj", "Drag"], spin),
             self.greater("Zastawny torque damps the angular momentum", l, "kg m²/s", ["Drag", "T_Zast"], spin),
@@ -263,6 +403,13 @@ impl StudyAnalysis {
         out += "\nMid-bed ⟨|v_z|⟩: mean |v_z| of the particles between 1/3 and 2/3 of each sample's bed height \
 (99th percentile of the centres' heights). ⟨|I ω|⟩: mean over all particle-visits. Bubbling period: dominant \
 frequency of the pressure drop's discrete Fourier transform, ± half its resolution.\n\n## Findings of the paper\n\n";
+        if let Some(first) = self.blocks.as_ref().and_then(|b| b.first()).and_then(|b| b.blocks.first()) {
+            out += &format!(
+                "Judged against the scatter between blocks of {} s (each case's `analysis/blocks.md`): a claim a > b holds when the block means differ by more than twice their combined standard error, does not hold when they differ the other way by as much, and is within the scatter otherwise; an orientation claim compares the shares of rods with |u_z| > 0.9 and |u_z| < 0.1.\n\n",
+                // The blocks' length to a nanosecond, as written in the study.
+                ((first.1 - first.0) * 1e9).round() / 1e9
+            );
+        }
         for f in self.findings() {
             out += &format!("- {}\n", f.line());
         }
@@ -340,6 +487,19 @@ fn not_tested(claim: &str, why: String) -> Finding {
         claim: claim.into(),
         comparison: String::new(),
         verdict: Verdict::NotTested(why),
+    }
+}
+
+/// The verdict on a claimed positive `difference` with standard error `error`: it holds beyond
+/// twice the error, does not hold beyond twice the error the other way, and lies within the
+/// scatter otherwise.
+fn against_scatter(difference: f64, error: f64) -> Verdict {
+    if difference > 2.0 * error {
+        Verdict::Holds
+    } else if difference < -2.0 * error {
+        Verdict::DoesNotHold
+    } else {
+        Verdict::WithinScatter
     }
 }
 

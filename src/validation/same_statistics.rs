@@ -35,7 +35,7 @@ impl SameStatistics {
     pub fn evaluate(&self, runs: &[&FinishedRun]) -> Result<CheckOutcome> {
         let (a, b) = (runs[0], runs[1]);
         let means = |run: &FinishedRun| -> Result<_> {
-            let blocks = block_summaries(&run.folder, self.from, self.block).with_context(|| format!("run {}", run.name))?;
+            let blocks = block_summaries(&run.folder, Some(self.from), self.block).with_context(|| format!("run {}", run.name))?;
             Ok((blocks.blocks.len(), blocks.means()))
         };
         let ((blocks_a, means_a), (blocks_b, means_b)) = (means(a)?, means(b)?);
