@@ -239,3 +239,52 @@ fn a_warm_start_the_scenario_cannot_continue_is_refused() {
         );
     }
 }
+
+/// A warm-started case stopped by SIGTERM leaves a checkpoint, and the same command then ends it
+/// in the state of the case never stopped (exact equality of the state hash and steps) with the
+/// same sample records: the continued run's sampling starts at the warm start as the first run's
+/// did.
+#[test]
+fn a_stopped_warm_started_case_continues_to_the_same_state() {
+    let tmp = TempDir::new().unwrap();
+    let cases = [("Long", r#""end_time": "0.3""#)];
+    let file = write_study(tmp.path(), "warm.ron", WARM, &cases);
+    let (reference, stopped) = (tmp.path().join("reference"), tmp.path().join("stopped"));
+    let o = study(&file, &reference);
+    assert!(o.status.success(), "{}", text(&o));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spheroflow"))
+        .arg("study")
+        .arg(&file)
+        .arg("--out")
+        .arg(&stopped)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let log = stopped.join("Long").join("log.csv");
+    while child.try_wait().unwrap().is_none() && std::fs::read_to_string(&log).map_or(0, |t| t.lines().count()) < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(
+        Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(128 + 15), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stopped.join("Long").join("checkpoint.ckpt").is_file());
+    let o = study(&file, &stopped);
+    assert!(o.status.success(), "{}", text(&o));
+    let (a, b) = (marker(&reference.join("Long")), marker(&stopped.join("Long")));
+    assert_eq!((a.state_hash, a.steps), (b.state_hash, b.steps));
+    let read = |dir: &Path| {
+        let r = SampleReader::open(&dir.join("Long").join("samples.bin")).unwrap();
+        (
+            r.times().to_vec(),
+            r.samples(0..r.times().len()).unwrap().map(Result::unwrap).collect::<Vec<_>>(),
+        )
+    };
+    assert_eq!(read(&reference), read(&stopped));
+}
