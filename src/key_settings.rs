@@ -1,19 +1,16 @@
 //! Scenario keys set by their dotted path (`gas.forces.lift`, `gas.forces.drag.reynolds`, `time_step`) to RON
 //! text: the cases of a study, and `--set KEY=VALUE` of `spheroflow run` and `bench`.
 //!
-//! Each key is set as text ([`crate::ron_patch`]) on the scenario written out with every default
-//! filled in, so a default the file leaves out can be set too and a key the scenario does not have
-//! is refused by name; the result goes through the normal parser.
+//! Each key is walked through the scenario's own structure ([`crate::key_path`]), so a default the
+//! file leaves out can be set too, a list element is addressed as `[n]`, and a key the scenario
+//! does not have is refused by name with the fields there are.
 
-use crate::error::ScenarioError;
+use crate::key_path::{KeyPath, KeyPathError, set};
 use crate::moved_keys::moved_gas_field;
-use crate::parse::parse_scenario;
-use crate::ron_patch::{PatchError, set_field};
 use crate::scenario::Scenario;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer};
 use std::fmt;
-use std::path::Path;
 
 /// Keys to set, in order: `{"gas.forces.lift": "Some((closure: Zastawny(())))", ...}` in a study file; a key given
 /// twice is refused.
@@ -87,9 +84,9 @@ pub fn resolved_text(scenario: &Scenario) -> Result<String, ron::Error> {
 }
 
 /// Why a key could not be set, with where it has moved if it names a field that moved.
-fn with_moved_key(error: PatchError) -> String {
+fn with_moved_key(error: KeyPathError) -> String {
     match &error {
-        PatchError::NoField { parent, field, .. } if parent == "gas" => match moved_gas_field(field) {
+        KeyPathError::NoField { parent, field, .. } if parent.to_string() == "gas" => match moved_gas_field(field) {
             Some(moved) => format!("{error}; {moved}"),
             None => error.to_string(),
         },
@@ -103,16 +100,8 @@ pub fn set_keys(scenario: &Scenario, keys: &KeySettings) -> Result<Scenario, Key
     let mut scenario = scenario.clone();
     for (key, value) in &keys.0 {
         let error = |message: String| KeyError { key: key.clone(), message };
-        let text = resolved_text(&scenario).map_err(|e| error(format!("cannot write out the scenario: {e}")))?;
-        let patched = set_field(&text, key, value).map_err(|e| error(with_moved_key(e)))?;
-        // The path only names the text in messages, which are reworded here.
-        scenario = parse_scenario(&patched, Path::new(key)).map_err(|e| {
-            let reason = match e {
-                ScenarioError::Syntax { message, .. } => message,
-                other => other.to_string(),
-            };
-            error(format!("`{value}` does not fit there: {reason}"))
-        })?;
+        let path: KeyPath = key.parse().map_err(|e| error(with_moved_key(e)))?;
+        scenario = set(&scenario, &path, value).map_err(|e| error(with_moved_key(e)))?;
     }
     Ok(scenario)
 }

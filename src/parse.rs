@@ -1,7 +1,9 @@
 //! Reading RON files (scenarios, coefficient fits): text to a value, with errors that name file,
-//! line, column and field.
+//! line, column and field (the innermost field on the path of the part being read, from
+//! [`crate::key_path`]).
 
 use crate::error::ScenarioError;
+use crate::key_path::parse_with_path;
 use crate::moved_keys::moved_gas_field;
 use crate::scenario::Scenario;
 use serde::de::DeserializeOwned;
@@ -41,8 +43,10 @@ pub fn parse_ron<T: DeserializeOwned>(text: &str, path: &Path, start: &str) -> R
             field: None,
         });
     }
-    ron::from_str(text).map_err(|e| {
+    parse_with_path(text).map_err(|failure| {
+        let (e, at) = (failure.error, failure.at);
         let (line, column) = (e.span.start.line, e.span.start.col);
+        let in_field = at.as_ref().and_then(|p| p.last_field()).map(str::to_string);
         let offset = offset_of(text, line, column);
         let open = unclosed_brackets(text);
         // Errors about a field name already name it; for the others, say which field the
@@ -58,17 +62,11 @@ pub fn parse_ron<T: DeserializeOwned>(text: &str, path: &Path, start: &str) -> R
                 None,
             )
         } else if decimal_for_integer {
-            (
-                "expected a whole number, found a decimal point".to_string(),
-                enclosing_field(text, line, column),
-            )
+            ("expected a whole number, found a decimal point".to_string(), in_field)
         } else if let Some(moved) = moved_field(&e.code) {
             (format!("{}: {moved}", e.code), None)
         } else {
-            (
-                e.code.to_string(),
-                if names_field { None } else { enclosing_field(text, line, column) },
-            )
+            (e.code.to_string(), if names_field { None } else { in_field })
         };
         ScenarioError::Syntax {
             file: path.to_path_buf(),
@@ -131,36 +129,4 @@ fn offset_of(text: &str, line: usize, column: usize) -> usize {
         .next()
         .map_or(0, |l| l.char_indices().nth(column.saturating_sub(1)).map_or(l.len(), |(i, _)| i));
     (line_start + in_line).min(text.len())
-}
-
-/// The name of the innermost `name: value` field that contains the given position, found by
-/// scanning back for the nearest `identifier:` at the same nesting depth or above.
-fn enclosing_field(text: &str, line: usize, column: usize) -> Option<String> {
-    let before = text.get(..offset_of(text, line, column))?;
-    let bytes = before.as_bytes();
-    let mut depth = 0i32;
-    let mut k = bytes.len();
-    while k > 0 {
-        k -= 1;
-        match bytes[k] {
-            b')' | b']' | b'}' => depth += 1,
-            b'(' | b'[' | b'{' => depth -= 1,
-            b':' if depth <= 0 => {
-                let name: String = before[..k]
-                    .trim_end()
-                    .chars()
-                    .rev()
-                    .take_while(|c| c.is_alphanumeric() || *c == '_')
-                    .collect::<Vec<_>>()
-                    .into_iter()
-                    .rev()
-                    .collect();
-                if !name.is_empty() {
-                    return Some(name);
-                }
-            }
-            _ => {}
-        }
-    }
-    None
 }

@@ -4,6 +4,7 @@
 //! checkpoint is taken, or one checkpoint file in it (or in its `checkpoints/` folder).
 
 use crate::checkpoint::Checkpoint;
+use crate::key_path::differences;
 use crate::parse::read_scenario;
 use crate::run::Start;
 use crate::run_folder::{CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, SCENARIO_FILE};
@@ -72,47 +73,16 @@ pub fn resume_point(plan: &RunPlan, path: &Path) -> Result<(PathBuf, Start)> {
     Ok((folder, start))
 }
 
-/// The dotted keys in which `a` and `b` differ, apart from `end_time`; `None` when they do not.
+/// The keys in which `a` and `b` differ, apart from `end_time`; `None` when they do not.
 fn differing_keys(a: &Scenario, b: &Scenario) -> Option<Vec<String>> {
     let mut b = b.clone();
     b.end_time = a.end_time;
     if *a == b {
         return None;
     }
-    let value = |s: &Scenario| ron::to_string(s).ok().and_then(|text| ron::from_str::<ron::Value>(&text).ok());
-    let mut keys = Vec::new();
-    if let (Some(va), Some(vb)) = (value(a), value(&b)) {
-        collect_differences(&va, &vb, "", &mut keys);
-    }
+    let mut keys: Vec<String> = differences(a, &b).iter().map(ToString::to_string).collect();
     if keys.is_empty() {
         keys.push("its settings".into());
     }
     Some(keys)
-}
-
-/// Push the dotted path of every leaf where `a` and `b` differ, descending into maps (the
-/// scenario's structs).
-fn collect_differences(a: &ron::Value, b: &ron::Value, prefix: &str, keys: &mut Vec<String>) {
-    match (a, b) {
-        (ron::Value::Map(ma), ron::Value::Map(mb)) => {
-            for (k, va) in ma.iter() {
-                let name = match k {
-                    ron::Value::String(s) => s.clone(),
-                    other => format!("{other:?}"),
-                };
-                let path = if prefix.is_empty() { name } else { format!("{prefix}.{name}") };
-                match mb.get(k) {
-                    Some(vb) => collect_differences(va, vb, &path, keys),
-                    None => keys.push(path),
-                }
-            }
-        }
-        (ron::Value::Option(Some(a)), ron::Value::Option(Some(b))) => collect_differences(a, b, prefix, keys),
-        _ if a != b => keys.push(if prefix.is_empty() {
-            "the scenario".into()
-        } else {
-            prefix.to_string()
-        }),
-        _ => {}
-    }
 }

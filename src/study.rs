@@ -2,9 +2,9 @@
 //!
 //! A study file names a bed scenario (run once), a base scenario and the cases; each case sets
 //! scenario keys by their dotted path (`gas.forces.lift`, `gas.forces.drag.reynolds`, `time_step`) to RON text.
-//! The keys are applied as text ([`crate::ron_patch`]) to the base written out with every default
-//! filled in, so any key can be varied and a key the scenario does not have is refused by name;
-//! the result goes through the normal parser and [`validate`], and every case starts from the
+//! The keys are walked through the base's own structure ([`crate::key_path`]), so any key can be
+//! varied, a list element too (`[n]`), and a key the scenario does not have is refused by name;
+//! the result goes through [`validate`], and every case starts from the
 //! bed's `final.ckpt`. Everything that can be checked is checked before anything runs.
 //!
 //! Output (`STUDY_OUT`): `bed/` and one folder per case, each a normal run folder whose

@@ -105,3 +105,62 @@ fn bad_keys_are_refused_before_anything_is_written() {
         }
     }
 }
+
+/// Two rods listed one by one, falling in a box without gas, 0.0005 s.
+const LISTED: &str = r#"
+Scenario(
+    domain: DomainSpec(size: (0.03, 0.03, 0.06)),
+    particles: ParticleSpec(
+        shape: Spherocylinder(length: 0.012, diameter: 0.003),
+        density: 1395.0,
+        creation: Explicit(particles: [
+            ExplicitParticle(position: (0.015, 0.015, 0.01)),
+            ExplicitParticle(position: (0.015, 0.015, 0.03)),
+        ]),
+    ),
+    contact: ContactSpec(restitution: 0.43, friction: 0.46, rolling_friction: 0.46),
+    wall_contact: ContactSpec(restitution: 0.43, friction: 0.46, rolling_friction: 0.46),
+    time_step: 1.0e-5,
+    end_time: 0.0005,
+)
+"#;
+
+/// A list element is addressed by its index: the run records exactly that element changed, and
+/// `--resume` with the file as it is names the element the run differs in.
+#[test]
+fn a_list_element_is_set_by_its_index_and_named_by_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("listed.ron");
+    std::fs::write(&file, LISTED).unwrap();
+    let out = dir.path().join("out");
+    let (file, out_arg) = (file.to_str().unwrap(), out.to_str().unwrap());
+    let key = "particles.creation.particles[1].velocity";
+    let set = format!("{key}=(0.0, 0.0, -1.0)");
+    let (ok, stderr) = spheroflow(&["run", file, "--out", out_arg, "--threads", "1", "--set", &set]);
+    assert!(ok, "{stderr}");
+    let ran: Scenario = parse_scenario(
+        &std::fs::read_to_string(out.join("scenario.ron")).unwrap(),
+        Path::new("scenario.ron"),
+    )
+    .unwrap();
+    let mut expected = parse_scenario(LISTED, Path::new("listed.ron")).unwrap();
+    let spheroflow::scenario::CreationSpec::Explicit { particles } = &mut expected.particles.creation else {
+        panic!("the scenario lists its particles");
+    };
+    particles[1].velocity = glam::DVec3::new(0.0, 0.0, -1.0);
+    assert_eq!(ran, expected);
+
+    let (ok, stderr) = spheroflow(&["run", file, "--threads", "1", "--resume", out_arg]);
+    assert!(!ok, "a run of another scenario was continued");
+    assert!(
+        stderr.contains(&format!("(it differs in {key}[2])")),
+        "only the z component differs: {stderr}"
+    );
+
+    let (ok, stderr) = spheroflow(&["check", file, "--set", "particles.creation.particles[2].velocity=(0.0, 0.0, 1.0)"]);
+    assert!(!ok, "a third element of two was set");
+    assert!(
+        stderr.contains("`particles.creation.particles` has 2 element(s), so it has no `[2]`"),
+        "{stderr}"
+    );
+}
