@@ -6,11 +6,11 @@
 //! Run: cargo bench --bench vtk_write
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use spheroflow::parse::parse_scenario;
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::validate;
-use spheroflow::vtk::{gas_vti, particles_vtp};
-use spheroflow::vtk_encoding::VtkEncoding;
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::input::validate::validate;
+use spheroflow::output::vtk::{gas_vti, particles_vtp};
+use spheroflow::output::vtk_encoding::VtkEncoding;
+use spheroflow::run::simulation::Simulation;
 use spheroflow_systems::gas_fields::GasFields;
 use std::path::Path;
 

@@ -1,19 +1,15 @@
 //! The `spheroflow` command line.
 
-use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use signal_hook::consts::{SIGINT, SIGTERM};
-use signal_hook::flag;
-use spheroflow::key_settings::{KeySettings, set_keys};
-use spheroflow::parse::read_scenario;
-use spheroflow::run::{RunOptions, RunStopped, Start};
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::{RunPlan, validate};
+use spheroflow::commands::closures::write_closures;
+use spheroflow::commands::options::{plan, threads, watch_signals};
+use spheroflow::commands::run::run;
+use spheroflow::commands::validate::validate_cases;
+use spheroflow::run::run_loop::RunStopped;
+use spheroflow::run::simulation::Simulation;
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicUsize};
 
 /// CFD-DEM simulator for spherocylinders in gas-fluidised beds.
 #[derive(Parser)]
@@ -120,10 +116,10 @@ enum Command {
         frame: Vec<usize>,
         /// What colours a rod.
         #[arg(long, value_enum, default_value = "orientation")]
-        colour: spheroflow::render::Colouring,
+        colour: spheroflow::output::render::Colouring,
         /// The view: along y (xz), along x (yz), or isometric.
         #[arg(long, value_enum, default_value = "xz")]
-        view: spheroflow::render::capsules::View,
+        view: spheroflow::output::render::capsules::View,
         /// Highest z shown (m; default: a little above the highest rod).
         #[arg(long, allow_negative_numbers = true)]
         top: Option<f64>,
@@ -199,131 +195,12 @@ enum Command {
     },
 }
 
-/// The scenario at `path` with the `--set` keys applied, checked.
-fn plan(path: &Path, set: &[String]) -> Result<RunPlan> {
-    let keys = KeySettings::from_arguments(set).map_err(|e| anyhow::anyhow!("--set {e}"))?;
-    let scenario = set_keys(&read_scenario(path)?, &keys).map_err(|e| anyhow::anyhow!("{}: --set {e}", path.display()))?;
-    Ok(validate(scenario, path)?)
-}
-
-fn threads(requested: Option<usize>) -> Result<usize> {
-    match requested {
-        Some(0) => anyhow::bail!("--threads = 0: at least one thread is needed"),
-        Some(n) => Ok(n),
-        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
-    }
-}
-
-/// `spheroflow closures`: `grid` with the custom fits read from the files `fits` (lift, torque),
-/// the table to `out` or standard output, the figures to `plot`; what was written is said on
-/// standard output, or on standard error when standard output is the table.
-fn closures(
-    mut grid: spheroflow::closures::ClosureGrid,
-    fits: (Option<&Path>, Option<&Path>),
-    out: Option<&Path>,
-    plot: Option<&Path>,
-) -> Result<()> {
-    grid.lift_fit = fits.0.map(spheroflow::closures::read_lift_fit).transpose()?;
-    grid.torque_fit = fits.1.map(spheroflow::closures::read_torque_fit).transpose()?;
-    let rows = grid.emit(out)?;
-    let say = |message: String| {
-        if out.is_some() {
-            println!("{message}")
-        } else {
-            eprintln!("{message}")
-        }
-    };
-    if let Some(file) = out {
-        say(format!("wrote {rows} rows to {}", file.display()));
-    }
-    if let Some(dir) = plot {
-        let files = spheroflow::closure_plot::write_figures(&grid, dir)?;
-        say(format!("wrote {} figures to {}", files.len(), dir.display()));
-    }
-    Ok(())
-}
-
-/// A flag that SIGINT and SIGTERM set to their number, for a run to stop at with a checkpoint;
-/// a second signal ends the process at once.
-fn watch_signals() -> Result<Arc<AtomicUsize>> {
-    let stop = Arc::new(AtomicUsize::new(0));
-    let pending = Arc::new(AtomicBool::new(false));
-    for signal in [SIGINT, SIGTERM] {
-        flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&pending)).context("cannot watch for signals")?;
-        flag::register(signal, Arc::clone(&pending)).context("cannot watch for signals")?;
-        flag::register_usize(signal, Arc::clone(&stop), signal as usize).context("cannot watch for signals")?;
-    }
-    Ok(stop)
-}
-
-/// `spheroflow run`: afresh into `out` (default: out/<scenario name>), or continuing the run at
-/// `resume`; SIGINT and SIGTERM stop it with a checkpoint (a second signal ends it at once).
-fn run(plan: RunPlan, scenario: &Path, out: Option<PathBuf>, resume: Option<&Path>, threads_requested: Option<usize>) -> Result<()> {
-    let (out, start) = match resume {
-        Some(path) => spheroflow::resume::resume_point(&plan, path)?,
-        None => (out.unwrap_or_else(|| spheroflow::run::default_output(scenario)), Start::Fresh),
-    };
-    match &start {
-        Start::Resume { checkpoint, path } => eprintln!("continuing from {} (step {})", path.display(), checkpoint.step),
-        Start::Fresh if resume.is_some() => eprintln!("{} holds no checkpoint yet: starting from the beginning", out.display()),
-        Start::Fresh => {}
-    }
-    let options = RunOptions {
-        threads: threads(threads_requested)?,
-        progress: std::io::stderr().is_terminal(),
-        stop: Some(watch_signals()?),
-    };
-    let summary = spheroflow::run::run_with(plan, &out, &options, start)?;
-    println!(
-        "ran {} steps to t = {:.6} s in {:.1} s ({:.3e} particle-steps/s){}; output in {}",
-        summary.steps,
-        summary.time,
-        summary.wall_seconds,
-        summary.throughput,
-        if summary.came_to_rest { ", bed at rest" } else { "" },
-        out.display()
-    );
-    println!("final state hash {:016x}", summary.state_hash);
-    Ok(())
-}
-
-/// `spheroflow validate`: every case named, one after another; SIGINT and SIGTERM stop the run
-/// going on with a checkpoint.
-fn validate_cases(paths: &[PathBuf], runs: PathBuf, results: Option<&Path>, threads_requested: Option<usize>) -> Result<()> {
-    let cases = spheroflow::validation::cases_named(paths)?;
-    let options = spheroflow::validation::CaseOptions {
-        runs,
-        threads: threads(threads_requested)?,
-        progress: std::io::stderr().is_terminal(),
-        stop: Some(watch_signals()?),
-    };
-    let mut failed = Vec::new();
-    for case in &cases {
-        let result = spheroflow::validation::validate_case(case, &options, results)?;
-        println!(
-            "{}: {} of {} checks pass; report {}",
-            result.name,
-            result.passed,
-            result.checks,
-            result.files[0].display()
-        );
-        if result.passed < result.checks {
-            failed.push(result.name);
-        }
-    }
-    if failed.is_empty() {
-        Ok(())
-    } else {
-        Err(anyhow::anyhow!("checks failed in {}", failed.join(", ")))
-    }
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Check { scenario, set } => plan(&scenario, &set).and_then(|plan| {
             let sim = Simulation::with_particles(plan, &[], 1)?;
-            print!("{}", spheroflow::check::report(&sim));
+            print!("{}", spheroflow::commands::check::report(&sim));
             Ok(())
         }),
         Command::Run {
@@ -339,7 +216,7 @@ fn main() -> ExitCode {
             to,
             cell_size,
             block,
-        } => spheroflow::analyze::analyze(&run_dir, spheroflow::analyze::Window { from, to }, cell_size, block)
+        } => spheroflow::commands::analyze::analyze(&run_dir, spheroflow::commands::analyze::Window { from, to }, cell_size, block)
             .map_err(anyhow::Error::from)
             .map(|report| {
                 if let Some(tail) = &report.incomplete_tail {
@@ -354,16 +231,16 @@ fn main() -> ExitCode {
                 );
             }),
         Command::Study { study, jobs, out, threads } => {
-            let out = out.unwrap_or_else(|| spheroflow::study::default_output(&study));
-            let options = watch_signals().map(|stop| spheroflow::study::StudyOptions {
+            let out = out.unwrap_or_else(|| spheroflow::commands::study::default_output(&study));
+            let options = watch_signals().map(|stop| spheroflow::commands::study::StudyOptions {
                 jobs,
                 threads,
                 progress: std::io::stderr().is_terminal(),
                 stop: Some(stop),
             });
             options
-                .and_then(|options| Ok((spheroflow::study::Study::load(&study, &out)?, options)))
-                .and_then(|(s, options)| spheroflow::study::run_study(&s, &options))
+                .and_then(|options| Ok((spheroflow::commands::study::Study::load(&study, &out)?, options)))
+                .and_then(|(s, options)| spheroflow::commands::study::run_study(&s, &options))
                 .and_then(|report| {
                     print!("{}", report.render());
                     let failed = report.failed();
@@ -389,20 +266,20 @@ fn main() -> ExitCode {
             out,
         } => {
             let moments = if !frame.is_empty() {
-                spheroflow::render::frames::Moments::Frames(frame)
+                spheroflow::output::render::frames::Moments::Frames(frame)
             } else if !time.is_empty() {
-                spheroflow::render::frames::Moments::Times(time)
+                spheroflow::output::render::frames::Moments::Times(time)
             } else {
-                spheroflow::render::frames::Moments::Last
+                spheroflow::output::render::frames::Moments::Last
             };
-            let options = spheroflow::render::RenderOptions {
+            let options = spheroflow::output::render::RenderOptions {
                 moments,
                 colouring: colour,
                 view,
                 top,
                 out,
             };
-            spheroflow::render::render(&run_dir, &options).map(|file| println!("wrote {}", file.display()))
+            spheroflow::output::render::render(&run_dir, &options).map(|file| println!("wrote {}", file.display()))
         }
         Command::Validate {
             cases,
@@ -420,9 +297,9 @@ fn main() -> ExitCode {
             tile_x,
         } => plan(&scenario, &set).and_then(|mut plan| {
             if tile_x > 1 {
-                spheroflow::bench::tile_along_x(&mut plan, tile_x)?;
+                spheroflow::commands::bench::tile_along_x(&mut plan, tile_x)?;
             }
-            let report = spheroflow::bench::bench(plan, threads(t)?, warmup, steps, repeats)?;
+            let report = spheroflow::commands::bench::bench(plan, threads(t)?, warmup, steps, repeats)?;
             print!("{}", report.render());
             Ok(())
         }),
@@ -438,8 +315,8 @@ fn main() -> ExitCode {
             lift_fit,
             torque_fit,
             plot,
-        } => closures(
-            spheroflow::closures::ClosureGrid {
+        } => write_closures(
+            spheroflow::commands::closures::ClosureGrid {
                 length,
                 diameter,
                 reynolds: re,

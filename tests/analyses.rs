@@ -21,8 +21,8 @@ use spheroflow::analysis::study_analysis::{StudyAnalysis, Verdict};
 use spheroflow::analysis::time_series::{TimeSeries, bed_height, dominant_period};
 use spheroflow::analysis::velocity_profile::VelocityProfiles;
 use spheroflow::analysis::{angular_momentum_map, orientation_map};
-use spheroflow::plot::{HEIGHT, WIDTH};
-use spheroflow::sample::{ParticleSample, Sample};
+use spheroflow::output::plot::{HEIGHT, WIDTH};
+use spheroflow::output::sample::{ParticleSample, Sample};
 use std::f64::consts::TAU;
 
 mod png_check;
@@ -670,7 +670,7 @@ fn empty_run_writes_its_files() {
 /// cell size given overrides it; a run without gas needs one.
 #[test]
 fn grid_of_a_scenario() {
-    let mut scenario = spheroflow::parse::read_scenario(std::path::Path::new("scenarios/paper/case_tiny.ron")).unwrap();
+    let mut scenario = spheroflow::input::parse::read_scenario(std::path::Path::new("scenarios/paper/case_tiny.ron")).unwrap();
     assert_eq!(AnalysisGrid::of_scenario(&scenario, None).unwrap().dims, [3, 3, 12]);
     assert_eq!(AnalysisGrid::of_scenario(&scenario, Some(0.045)).unwrap().dims, [1, 1, 4]);
     scenario.gas = None;

@@ -21,11 +21,11 @@
 //! misleading message): they state the behaviour the program should have and pass once it does.
 
 use glam::DVec3;
-use spheroflow::checkpoint::{Checkpoint, FORMAT_VERSION};
-use spheroflow::error::ScenarioError;
-use spheroflow::parse::read_scenario;
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::{RunPlan, validate};
+use spheroflow::input::error::ScenarioError;
+use spheroflow::input::parse::read_scenario;
+use spheroflow::input::validate::{RunPlan, validate};
+use spheroflow::run::checkpoint::{Checkpoint, FORMAT_VERSION};
+use spheroflow::run::simulation::Simulation;
 use spheroflow_systems::shape::Shape;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus};
@@ -1131,5 +1131,5 @@ fn guards_at_the_limits_are_accepted() {
     );
     check_cmd(&path).assert_accepted();
     let control = load(&case_file("control_valid.ron")).expect("the control is valid");
-    assert_eq!(control.scenario.guards, spheroflow::scenario::GuardSpec::default());
+    assert_eq!(control.scenario.guards, spheroflow_systems::stability::GuardSpec::default());
 }

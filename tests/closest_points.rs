@@ -8,6 +8,7 @@
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use spheroflow::run::insertion::random_axis;
 use spheroflow_systems::segment::closest_points;
 
 fn distance_at(lambda: f64, ri: DVec3, ui: DVec3, rj: DVec3, uj: DVec3, hj: f64) -> f64 {
@@ -36,13 +37,6 @@ fn brute_force(ri: DVec3, ui: DVec3, hi: f64, rj: DVec3, uj: DVec3, hj: f64) -> 
         }
     }
     f(0.5 * (a + b)).min(f(-hi)).min(f(hi))
-}
-
-fn random_unit(rng: &mut ChaCha8Rng) -> DVec3 {
-    let z: f64 = rng.random_range(-1.0..1.0);
-    let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-    let s = (1.0 - z * z).sqrt();
-    DVec3::new(s * phi.cos(), s * phi.sin(), z)
 }
 
 fn check(ri: DVec3, ui: DVec3, hi: f64, rj: DVec3, uj: DVec3, hj: f64) {
@@ -75,7 +69,7 @@ fn random_pairs_agree_with_brute_force() {
             rng.random_range(-1.0..1.0),
         );
         let (hi, hj) = (rng.random_range(0.0..1.5), rng.random_range(0.0..1.5));
-        check(ri, random_unit(&mut rng), hi, rj, random_unit(&mut rng), hj);
+        check(ri, random_axis(&mut rng), hi, rj, random_axis(&mut rng), hj);
     }
 }
 
@@ -85,8 +79,8 @@ fn close_pairs_agree_with_brute_force() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     for _ in 0..5000 {
         let ri = DVec3::ZERO;
-        let rj = 0.8 * random_unit(&mut rng) * rng.random_range(0.0..1.0);
-        check(ri, random_unit(&mut rng), 0.45, rj, random_unit(&mut rng), 0.45);
+        let rj = 0.8 * random_axis(&mut rng) * rng.random_range(0.0..1.0);
+        check(ri, random_axis(&mut rng), 0.45, rj, random_axis(&mut rng), 0.45);
     }
 }
 
@@ -96,7 +90,7 @@ fn close_pairs_agree_with_brute_force() {
 fn parallel_and_antiparallel_pairs() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     for k in 0..5000 {
-        let ui = random_unit(&mut rng);
+        let ui = random_axis(&mut rng);
         let uj = if k % 2 == 0 { ui } else { -ui };
         let ri = DVec3::new(
             rng.random_range(-1.0..1.0),
@@ -134,7 +128,7 @@ fn sphere_limit_is_centre_distance() {
             rng.random_range(-1.0..1.0),
             rng.random_range(-1.0..1.0),
         );
-        let c = closest_points(ri, random_unit(&mut rng), 0.0, rj, random_unit(&mut rng), 0.0);
+        let c = closest_points(ri, random_axis(&mut rng), 0.0, rj, random_axis(&mut rng), 0.0);
         assert!((c.distance() - ri.distance(rj)).abs() < 1e-15);
     }
 }

@@ -303,8 +303,8 @@ fn closures(args: &[&str]) -> Output {
 /// The rows of a CSV table as numbers, after checking the header.
 fn rows(csv: &str) -> Vec<Vec<f64>> {
     let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some(spheroflow::closures::HEADER));
-    assert_eq!(spheroflow::closures::HEADER.split(',').count(), 13);
+    assert_eq!(lines.next(), Some(spheroflow::commands::closures::HEADER));
+    assert_eq!(spheroflow::commands::closures::HEADER.split(',').count(), 13);
     lines
         .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
         .collect()
@@ -538,7 +538,10 @@ fn custom_fit_columns() {
     let out = closures(&[&grid[..], &["--lift-fit", &lift, "--torque-fit", &torque]].concat());
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let (header, table) = named_table(&String::from_utf8(out.stdout).unwrap());
-    assert_eq!(header.join(","), format!("{},cl_custom,ct_custom", spheroflow::closures::HEADER));
+    assert_eq!(
+        header.join(","),
+        format!("{},cl_custom,ct_custom", spheroflow::commands::closures::HEADER)
+    );
     let (cl, ct) = (column(&header, "cl_custom"), column(&header, "ct_custom"));
     for r in &table {
         let (re, alpha) = (r[0], r[1].to_radians());
@@ -632,7 +635,11 @@ fn plot_writes_the_figures() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert_eq!(stderr, format!("wrote 7 figures to {}\n", figures.display()));
-    assert!(String::from_utf8(out.stdout).unwrap().starts_with(spheroflow::closures::HEADER));
+    assert!(
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .starts_with(spheroflow::commands::closures::HEADER)
+    );
     let mut names: Vec<String> = std::fs::read_dir(&figures)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
@@ -653,8 +660,8 @@ fn plot_writes_the_figures() {
         assert_eq!(
             (info.width, info.height, info.color_type, info.bit_depth),
             (
-                spheroflow::plot::WIDTH,
-                spheroflow::plot::HEIGHT,
+                spheroflow::output::plot::WIDTH,
+                spheroflow::output::plot::HEIGHT,
                 png::ColorType::Rgb,
                 png::BitDepth::Eight
             ),

@@ -4,9 +4,9 @@
 //! Forces are summed per particle in list order, never by racing threads, so the hash of every
 //! position, orientation, velocity and angular momentum must match exactly (no tolerance).
 
-use spheroflow::parse::parse_scenario;
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::validate;
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::input::validate::validate;
+use spheroflow::run::simulation::Simulation;
 use spheroflow_systems::gas_fields::GasFields;
 use std::path::Path;
 

@@ -31,9 +31,10 @@
 use glam::{DQuat, DVec3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use spheroflow::scenario::{ContactSpec, CreationSpec, ParticleSpec, Scenario};
-use spheroflow::simulation::{ParticleInit, ParticleSnapshot, Simulation};
-use spheroflow::validate::{RunPlan, validate};
+use spheroflow::input::scenario::{ContactSpec, CreationSpec, ParticleSpec, Scenario};
+use spheroflow::input::validate::{RunPlan, validate};
+use spheroflow::run::insertion::random_axis;
+use spheroflow::run::simulation::{ParticleInit, ParticleSnapshot, Simulation};
 use spheroflow_systems::segment::closest_points;
 use std::collections::HashSet;
 use std::path::Path;
@@ -86,13 +87,6 @@ fn random_vector(rng: &mut ChaCha8Rng, scale: f64) -> DVec3 {
         rng.random_range(-scale..scale),
         rng.random_range(-scale..scale),
     )
-}
-
-fn random_unit(rng: &mut ChaCha8Rng) -> DVec3 {
-    let z: f64 = rng.random_range(-1.0..1.0);
-    let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-    let s = (1.0 - z * z).sqrt();
-    DVec3::new(s * phi.cos(), s * phi.sin(), z)
 }
 
 /// 300 paper rods inserted at random (non-overlapping, random orientations) in the box, then
@@ -304,12 +298,12 @@ fn pair_collisions_converge_at_second_order() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let (mut cases, mut net_squares) = (0, 0.0);
     while cases < 20 {
-        let (ua, ub) = (random_unit(&mut rng), random_unit(&mut rng));
+        let (ua, ub) = (random_axis(&mut rng), random_axis(&mut rng));
         if ua.dot(ub).abs() > 0.99 {
             continue;
         }
         let ra = DVec3::splat(0.1);
-        let dir = random_unit(&mut rng);
+        let dir = random_axis(&mut rng);
         // Back rod b off along `dir` until the surfaces are 0.1 mm apart.
         let mut rb = ra;
         while closest_points(ra, ua, HALF_SHAFT, rb, ub, HALF_SHAFT).distance() <= DIAMETER + 1e-4 {

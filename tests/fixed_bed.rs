@@ -39,9 +39,9 @@
 mod common;
 
 use common::{distributor_pressure, gas_momentum, inflow_voidage, wall_shear};
-use spheroflow::parse::parse_scenario;
-use spheroflow::simulation::{ParticleInit, Simulation};
-use spheroflow::validate::validate;
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::input::validate::validate;
+use spheroflow::run::simulation::{ParticleInit, Simulation};
 use spheroflow_systems::boundary_half_cells::{self, pressure_drop};
 use spheroflow_systems::gas_fields::{GasFields, GasSettings};
 use std::path::Path;

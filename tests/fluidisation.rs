@@ -26,9 +26,9 @@ mod common;
 
 use common::{distributor_pressure, gas_momentum, inflow_voidage, wall_shear};
 use glam::DVec3;
-use spheroflow::parse::parse_scenario;
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::validate;
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::input::validate::validate;
+use spheroflow::run::simulation::Simulation;
 use spheroflow_systems::gas_fields::GasFields;
 use std::path::Path;
 

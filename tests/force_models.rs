@@ -5,11 +5,14 @@
 
 #[path = "common/column.rs"]
 mod column;
+#[path = "common/step_order.rs"]
+mod step_order;
 
-use column::{PAPER_ROD, column, inserted_after, simulation, step_systems};
-use spheroflow::check::report;
+use column::{PAPER_ROD, column, simulation};
+use spheroflow::commands::check::report;
 use spheroflow_systems::ForceModels;
 use std::path::Path;
+use step_order::{inserted_after, step_systems};
 
 /// The rows of the `ForceModels` table of `scenarios/README.md`: each model's key and its type
 /// column.

@@ -16,9 +16,9 @@
 //! 1e5 steps) should show; the RK4 reference (step dt/4, ω dt/4 ≤ 4e-4) is accurate to ≈ 1e-12.
 
 use glam::{DQuat, DVec3};
-use spheroflow::scenario::{ContactSpec, CreationSpec, ExplicitParticle, ParticleSpec, Scenario};
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::validate;
+use spheroflow::input::scenario::{ContactSpec, CreationSpec, ExplicitParticle, ParticleSpec, Scenario};
+use spheroflow::input::validate::validate;
+use spheroflow::run::simulation::Simulation;
 use spheroflow_systems::shape::MassProperties;
 use std::f64::consts::TAU;
 use std::path::Path;

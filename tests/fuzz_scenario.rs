@@ -27,14 +27,14 @@
 use proptest::prelude::*;
 use proptest::sample::{Index, select};
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
-use spheroflow::checkpoint::Checkpoint;
-use spheroflow::error::ScenarioError;
-use spheroflow::key_settings::{KeySettings, set_keys};
-use spheroflow::parse::{parse_scenario, read_scenario};
-use spheroflow::scenario::CreationSpec;
-use spheroflow::simulation::Simulation;
-use spheroflow::study::Study;
-use spheroflow::validate::{RunPlan, validate};
+use spheroflow::commands::study::Study;
+use spheroflow::input::error::ScenarioError;
+use spheroflow::input::key_settings::{KeySettings, set_keys};
+use spheroflow::input::parse::{parse_scenario, read_scenario};
+use spheroflow::input::scenario::CreationSpec;
+use spheroflow::input::validate::{RunPlan, validate};
+use spheroflow::run::checkpoint::Checkpoint;
+use spheroflow::run::simulation::Simulation;
 use std::path::{Path, PathBuf};
 use std::sync::LazyLock;
 
@@ -513,7 +513,10 @@ fn build_and_step(plan: RunPlan) {
         return;
     }
     if let Ok(mut sim) = Simulation::new(plan, 1) {
-        assert!(spheroflow::check::report(&sim).contains("steps"), "the check report is empty");
+        assert!(
+            spheroflow::commands::check::report(&sim).contains("steps"),
+            "the check report is empty"
+        );
         // A warm start begins at its checkpoint's step.
         let start = sim.step_count();
         sim.step();

@@ -14,11 +14,11 @@
 //! Thread-count determinism of a coupled k–ε run (the default model) is in tests/determinism.rs.
 
 use glam::DVec3;
-use spheroflow::parse::parse_scenario;
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::validate;
-use spheroflow::vtk::gas_vti;
-use spheroflow::vtk_encoding::VtkEncoding;
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::input::validate::validate;
+use spheroflow::output::vtk::gas_vti;
+use spheroflow::output::vtk_encoding::VtkEncoding;
+use spheroflow::run::simulation::Simulation;
 use spheroflow_systems::fluid_grid::FluidGrid;
 use spheroflow_systems::gas_fields::{GasFields, GasNumerics, GasSettings};
 use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, Production, TurbulenceFields, advance_turbulence};

@@ -12,44 +12,36 @@
 //! so its central and one-sided differences are exact; what remains is the pressure solve's
 //! residual (1e-12 relative) and the gas transient after the first step, bounded by 1e-9.
 
+#[path = "common/column.rs"]
+mod column;
+
+use column::{PAPER_ROD, column, simulation};
 use glam::DVec3;
-use spheroflow::parse::parse_scenario;
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::validate;
+use spheroflow::input::key_path::set;
+use spheroflow::input::key_settings::resolved_text;
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::run::simulation::Simulation;
 use spheroflow_systems::components::HydroForce;
 use spheroflow_systems::drag_closure::{DragOptions, GasProperties, drag};
 use spheroflow_systems::gas_fields::GasFields;
 use std::path::Path;
 
-/// One rod at the centre of cell (1, 1, 10) of a 4 × 4 × 20-cell column (it fits inside that
-/// cell in every orientation used here), axis `axis`, coupling `coupling`.
+/// One rod at the centre of cell (1, 1, 10) of the shared 4 × 4 × 20-cell column (it fits inside
+/// that cell in every orientation used here), axis `axis`, held still, coupling `coupling`.
 fn scenario(axis: DVec3, inflow: f64, coupling: &str) -> String {
-    format!(
-        r#"
-Scenario(
-    domain: DomainSpec(size: (0.06, 0.06, 0.30)),
-    particles: ParticleSpec(
-        shape: Spherocylinder(length: 0.012, diameter: 0.003),
-        density: 1395.0,
-        creation: Explicit(particles: [ExplicitParticle(position: (0.0225, 0.0225, 0.1575), axis: ({}, {}, {}))]),
-    ),
-    contact: ContactSpec(restitution: 0.43, friction: 0.46),
-    wall_contact: ContactSpec(restitution: 0.43, friction: 0.46),
-    time_step: 1.0e-5,
-    end_time: 0.01,
-    motion: Frozen,
-    gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: {inflow}, coupling: {coupling}, pressure_tolerance: 1e-12)),
-)
-"#,
+    let rod = format!(
+        "ExplicitParticle(position: (0.0225, 0.0225, 0.1575), axis: ({}, {}, {}))",
         axis.x, axis.y, axis.z
-    )
+    );
+    column(PAPER_ROD, &rod, inflow, &format!("coupling: {coupling}"), "motion: Frozen,")
 }
 
 /// Run `steps` DEM steps; return the gas fields, the rod's axis and its hydrodynamic forces.
 fn held_rod(text: &str, steps: u64) -> (GasFields, DVec3, HydroForce, Simulation) {
-    let path = Path::new("held_rod.ron");
-    let plan = validate(parse_scenario(text, path).unwrap(), path).unwrap();
-    let mut sim = Simulation::new(plan, 2).unwrap();
+    // The hydrostatic check needs the pressure solved to 1e-12 (the column's is 1e-10).
+    let scenario = parse_scenario(text, Path::new("held_rod.ron")).unwrap();
+    let scenario = set(&scenario, &"gas.pressure_tolerance".parse().unwrap(), "1e-12").unwrap();
+    let mut sim = simulation(&resolved_text(&scenario).unwrap(), 2);
     for _ in 0..steps {
         sim.step();
     }

@@ -10,9 +10,9 @@
 //! the option did nothing.
 
 use glam::DVec3;
-use spheroflow::parse::parse_scenario;
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::validate;
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::input::validate::validate;
+use spheroflow::run::simulation::Simulation;
 use spheroflow_systems::components::{HydroForce, Pose, Velocity};
 use spheroflow_systems::gas_fields::GasFields;
 use spheroflow_systems::hydrodynamics::{Coupling, LocalGas, SlipState};

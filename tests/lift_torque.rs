@@ -4,40 +4,31 @@
 
 #[path = "common/column.rs"]
 mod column;
+#[path = "common/step_order.rs"]
+mod step_order;
 
-use column::{PAPER_ROD, column, inserted_after, simulation, step_systems};
+use column::{PAPER_ROD, column, simulation};
 use glam::DVec3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use spheroflow::run::insertion::random_axis;
 use spheroflow_systems::drag_closure::{GasProperties, ReynoldsConvention};
 use spheroflow_systems::gas_fields::GasFields;
 use spheroflow_systems::lift::{LiftClosure, LiftModel};
 use spheroflow_systems::lift_torque_closure::{SanjeeviLift, SanjeeviTorque, ZastawnyLift, ZastawnyTorque};
 use spheroflow_systems::pitching_torque::{TorqueClosure, TorqueModel};
 use spheroflow_systems::shape::Shape;
+use step_order::{inserted_after, step_systems};
 
 /// The paper rod: L = 12 mm, 2R = 3 mm.
 fn paper_rod() -> Shape {
     Shape::from_length_and_diameter(0.012, 0.003)
 }
 
-/// Pseudo-random unit vectors from a fixed linear congruential sequence.
+/// `n` directions uniform on the unit sphere, drawn as the insertion draws axes, from a fixed seed.
 fn directions(n: usize) -> Vec<DVec3> {
-    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-    let mut next = move || {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
-    (0..n)
-        .map(|_| {
-            loop {
-                let v = DVec3::new(next(), next(), next());
-                if v.length() > 0.1 && v.length() <= 1.0 {
-                    break v.normalize();
-                }
-            }
-        })
-        .collect()
+    let mut rng = ChaCha8Rng::seed_from_u64(0x9e37_79b9);
+    (0..n).map(|_| random_axis(&mut rng)).collect()
 }
 
 fn lift_models() -> [LiftModel; 4] {

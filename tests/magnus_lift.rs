@@ -5,13 +5,16 @@
 
 #[path = "common/column.rs"]
 mod column;
+#[path = "common/step_order.rs"]
+mod step_order;
 
-use column::{PAPER_ROD, column, inserted_after, simulation, step_systems};
+use column::{PAPER_ROD, column, simulation};
 use glam::DVec3;
-use spheroflow::check::report;
+use spheroflow::commands::check::report;
 use spheroflow_systems::gas_fields::GasFields;
 use spheroflow_systems::shape::Shape;
 use std::f64::consts::PI;
+use step_order::{inserted_after, step_systems};
 
 /// A 5 mm sphere.
 const SPHERE: &str = "Sphere(diameter: 0.005)";

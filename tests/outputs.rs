@@ -2,8 +2,8 @@
 //! ParaView collection, and a checkpoint that a second run starts from with the same state.
 //! Checked on a short run of 40 rods through the command line, as a user runs it.
 
-use spheroflow::checkpoint::Checkpoint;
-use spheroflow::vtk_read::VtkFile;
+use spheroflow::output::vtk_read::VtkFile;
+use spheroflow::run::checkpoint::Checkpoint;
 use std::path::Path;
 use std::process::Command;
 

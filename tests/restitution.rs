@@ -29,9 +29,9 @@
 //! of the 1 % tolerance.
 
 use glam::DVec3;
-use spheroflow::scenario::{ContactSpec, CreationSpec, ExplicitParticle, ParticleSpec, Scenario};
-use spheroflow::simulation::{ParticleSnapshot, Simulation};
-use spheroflow::validate::validate;
+use spheroflow::input::scenario::{ContactSpec, CreationSpec, ExplicitParticle, ParticleSpec, Scenario};
+use spheroflow::input::validate::validate;
+use spheroflow::run::simulation::{ParticleSnapshot, Simulation};
 use spheroflow_systems::contact_law::NormalDamping;
 use std::path::Path;
 

@@ -10,13 +10,13 @@
 //! forces, the neighbour list and contact histories, the gas and turbulence fields and the
 //! analyses' running sums: leaving out any one of them changes the continued run's bits.
 
-use spheroflow::checkpoint::Checkpoint;
-use spheroflow::parse::read_scenario;
-use spheroflow::run::kept_checkpoint_name;
-use spheroflow::run_folder::{CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS};
-use spheroflow::sample_file::{SAMPLES_FILE, SampleReader};
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::validate;
+use spheroflow::input::parse::read_scenario;
+use spheroflow::input::validate::validate;
+use spheroflow::output::sample_file::{SAMPLES_FILE, SampleReader};
+use spheroflow::run::checkpoint::Checkpoint;
+use spheroflow::run::run_folder::{CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS};
+use spheroflow::run::run_loop::kept_checkpoint_name;
+use spheroflow::run::simulation::Simulation;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;

@@ -7,10 +7,12 @@
 
 #[path = "common/column.rs"]
 mod column;
+#[path = "common/step_order.rs"]
+mod step_order;
 
-use column::{PAPER_ROD, column, inserted_after, simulation, step_systems};
+use column::{PAPER_ROD, column, simulation};
 use glam::DVec3;
-use spheroflow::check::report;
+use spheroflow::commands::check::report;
 use spheroflow_systems::drag_closure::{GasProperties, ReynoldsConvention};
 use spheroflow_systems::gas_fields::GasFields;
 use spheroflow_systems::lift_torque_closure::ZastawnyTorque;
@@ -18,6 +20,7 @@ use spheroflow_systems::pitching_torque::{TorqueClosure, TorqueModel};
 use spheroflow_systems::schedule::{Cadence, Phase};
 use spheroflow_systems::shape::Shape;
 use std::f64::consts::PI;
+use step_order::{inserted_after, step_systems};
 
 /// One paper rod (L = 12 mm, 2R = 3 mm) given as `particle` in a 4 × 4 × 20-cell laminar column
 /// (the column of tests/lift_torque.rs).

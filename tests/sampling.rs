@@ -15,12 +15,12 @@
 //!   without samples, a window outside the sampled time or reversed, and a corrupt file.
 
 use glam::Vec3;
-use spheroflow::parse::parse_scenario;
-use spheroflow::run_folder::ANALYSIS_DIR;
-use spheroflow::sample::{ParticleSample, Sample};
-use spheroflow::sample_file::{HEADER_BYTES, SAMPLES_FILE, SampleFileError, SampleHeader, SampleReader, SampleWriter};
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::{RunPlan, validate};
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::input::validate::{RunPlan, validate};
+use spheroflow::output::sample::{ParticleSample, Sample};
+use spheroflow::output::sample_file::{HEADER_BYTES, SAMPLES_FILE, SampleFileError, SampleHeader, SampleReader, SampleWriter};
+use spheroflow::run::run_folder::ANALYSIS_DIR;
+use spheroflow::run::simulation::Simulation;
 use std::path::Path;
 use std::process::Command;
 
@@ -98,7 +98,7 @@ fn a_run_samples_at_its_steps_and_the_file_holds_the_samples_of_the_run() {
     let out = dir.path().join("run");
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join(SAMPLES_FILE), b"samples of an earlier run").unwrap();
-    spheroflow::run::run(plan_of(&gas_scenario()), &out, 1, false).expect("the run succeeds");
+    spheroflow::run::run_loop::run(plan_of(&gas_scenario()), &out, 1, false).expect("the run succeeds");
 
     // The same plan, stepped by hand, sampled at steps 1000, 1200, …, 2000.
     let (first, every) = ((START / DT).round() as u64, (INTERVAL / DT).round() as u64);
@@ -227,7 +227,7 @@ fn a_run_without_sampling_removes_an_old_sample_file() {
             "",
         )
         .replace("gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: 1.0)),", "");
-    spheroflow::run::run(plan_of(&text), &out, 1, false).expect("the run succeeds");
+    spheroflow::run::run_loop::run(plan_of(&text), &out, 1, false).expect("the run succeeds");
     assert!(!out.join(SAMPLES_FILE).exists(), "the old samples.bin does not belong to this run");
     analyze_refuses(
         &out,
@@ -244,7 +244,7 @@ fn sampling_from_zero_takes_the_initial_state_and_a_run_without_gas_has_no_press
         .replace(&format!("end_time: {END}"), "end_time: 1e-4")
         .replace(&format!("interval: {INTERVAL}, start: {START}"), "interval: 5e-5, start: 0.0")
         .replace("gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: 1.0)),", "");
-    spheroflow::run::run(plan_of(&text), &out, 1, false).expect("the run succeeds");
+    spheroflow::run::run_loop::run(plan_of(&text), &out, 1, false).expect("the run succeeds");
     let reader = SampleReader::open(&out.join(SAMPLES_FILE)).unwrap();
     assert_eq!(reader.times(), [0.0, 5.0 * DT, 10.0 * DT], "steps 0, 5 and 10");
     let read = read_all(&reader);

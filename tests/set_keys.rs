@@ -3,8 +3,8 @@
 //! to the file's with exactly those fields changed; bad keys and values are refused before anything
 //! is written, naming the key.
 
-use spheroflow::parse::parse_scenario;
-use spheroflow::scenario::Scenario;
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::input::scenario::Scenario;
 use spheroflow_systems::lift::{LiftClosure, LiftModel};
 use spheroflow_systems::lift_torque_closure::ZastawnyLift;
 use std::path::Path;
@@ -144,7 +144,7 @@ fn a_list_element_is_set_by_its_index_and_named_by_resume() {
     )
     .unwrap();
     let mut expected = parse_scenario(LISTED, Path::new("listed.ron")).unwrap();
-    let spheroflow::scenario::CreationSpec::Explicit { particles } = &mut expected.particles.creation else {
+    let spheroflow::input::scenario::CreationSpec::Explicit { particles } = &mut expected.particles.creation else {
         panic!("the scenario lists its particles");
     };
     particles[1].velocity = glam::DVec3::new(0.0, 0.0, -1.0);

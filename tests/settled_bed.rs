@@ -9,9 +9,9 @@
 //! stiffness was chosen for about 2.5 % at 1 m/s impacts; a resting bed loads far less).
 
 use glam::DVec3;
-use spheroflow::parse::parse_scenario;
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::validate;
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::input::validate::validate;
+use spheroflow::run::simulation::Simulation;
 use spheroflow_systems::contact::ContactResults;
 use std::path::Path;
 

@@ -19,9 +19,9 @@
 //! balance; given `v₀ = 0.2 m/s` along its axis (+x).
 
 use glam::{DQuat, DVec3};
-use spheroflow::scenario::{ContactSpec, CreationSpec, ExplicitParticle, ParticleSpec, Scenario};
-use spheroflow::simulation::{ParticleInit, Simulation};
-use spheroflow::validate::validate;
+use spheroflow::input::scenario::{ContactSpec, CreationSpec, ExplicitParticle, ParticleSpec, Scenario};
+use spheroflow::input::validate::validate;
+use spheroflow::run::simulation::{ParticleInit, Simulation};
 use spheroflow_systems::components::ContactForce;
 use spheroflow_systems::contact_law::RollingModel;
 use std::path::Path;

@@ -13,17 +13,17 @@
 //! overlap guard stops.
 
 use glam::{DQuat, DVec3};
-use spheroflow::checkpoint::Checkpoint;
-use spheroflow::parse::read_scenario;
-use spheroflow::scenario::GuardSpec;
-use spheroflow::scenario::{ContactSpec, CreationSpec, ExplicitParticle, GasSpec, ParticleSpec, Scenario};
-use spheroflow::simulation::{ParticleInit, Simulation};
-use spheroflow::stability::{Failure, GasQuantity, Instability, OverlapPartner, ParticleQuantity, check_stability};
-use spheroflow::validate::{RunPlan, validate};
+use spheroflow::input::parse::read_scenario;
+use spheroflow::input::scenario::{ContactSpec, CreationSpec, ExplicitParticle, GasSpec, ParticleSpec, Scenario};
+use spheroflow::input::validate::{RunPlan, validate};
+use spheroflow::run::checkpoint::Checkpoint;
+use spheroflow::run::simulation::{ParticleInit, Simulation};
 use spheroflow_systems::components::{ContactForce, Pose, Velocity};
 use spheroflow_systems::convection::Convection;
 use spheroflow_systems::gas_fields::{GasFields, GasSettings};
 use spheroflow_systems::pressure_poisson::SolveReport;
+use spheroflow_systems::stability::GuardSpec;
+use spheroflow_systems::stability::{Failure, GasQuantity, Instability, OverlapPartner, ParticleQuantity};
 use spheroflow_systems::turbulence::Turbulence;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -108,7 +108,7 @@ fn lattice_sim(n: usize, gas: Option<Turbulence>, threads: usize) -> Simulation 
 /// `check_stability` on a rayon pool of `threads` threads.
 fn check_on(threads: usize, sim: &mut Simulation, limits: &GuardSpec) -> Result<(), Instability> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    pool.install(|| check_stability(sim, limits))
+    pool.install(|| sim.check_stability(limits))
 }
 
 /// The failure `setup` leads to, checked to be the same on 1 and 2 threads (simulation and check
@@ -444,7 +444,7 @@ fn the_unstable_scenario_trips_the_guard_before_any_nan() {
             first_non_finite = Some(sim.step_count());
         }
         if tripped.is_none() && sim.step_count().is_multiple_of(interval) {
-            tripped = check_stability(&mut sim, &GuardSpec::default()).err();
+            tripped = sim.check_stability(&GuardSpec::default()).err();
         }
     }
     let report = tripped.expect("the guard never tripped");
@@ -524,7 +524,9 @@ fn rods_thrown_together_trip_the_overlap_guard() {
         .iter()
         .all(|p| p.pose.position.is_finite() && p.velocity.linear.is_finite() && p.contact.force.is_finite());
     assert!(finite, "the state is already non-finite at step 10");
-    let report = check_stability(&mut sim, &GuardSpec::default()).expect_err("the overlap guard does not trip");
+    let report = sim
+        .check_stability(&GuardSpec::default())
+        .expect_err("the overlap guard does not trip");
     assert_eq!(report.step, 10, "{report}");
     match *report.failure {
         Failure::Overlap {

@@ -10,9 +10,9 @@
 #[path = "common/stop_by_signal.rs"]
 mod stop_by_signal;
 
-use spheroflow::parse::read_scenario;
-use spheroflow::scenario::{CreationSpec, Scenario};
-use spheroflow::study::{DoneMarker, Study};
+use spheroflow::commands::study::{DoneMarker, Study};
+use spheroflow::input::parse::read_scenario;
+use spheroflow::input::scenario::{CreationSpec, Scenario};
 use spheroflow_systems::drag_closure::ReynoldsConvention;
 use spheroflow_systems::lift::{LiftClosure, LiftModel};
 use spheroflow_systems::pitching_torque::{TorqueClosure, TorqueModel};

@@ -9,9 +9,9 @@
 //! step, so a soft k_n = 100 N/m allows a 0.1 ms step.
 
 use glam::DVec3;
-use spheroflow::parse::parse_scenario;
-use spheroflow::simulation::{ParticleInit, Simulation};
-use spheroflow::validate::validate;
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::input::validate::validate;
+use spheroflow::run::simulation::{ParticleInit, Simulation};
 use spheroflow_systems::drag_closure::{DragOptions, GasProperties, drag};
 use std::path::Path;
 

@@ -181,7 +181,7 @@ fn case_on_one_thread(case: &Path, runs: &Path) -> (spheroflow::validation::Vali
 /// both are skipped.
 #[test]
 fn a_run_from_another_starts_from_its_final_state() {
-    use spheroflow::sample_file::SampleReader;
+    use spheroflow::output::sample_file::SampleReader;
     let dir = tempfile::tempdir().unwrap();
     let case = dir.path().join("chain");
     std::fs::create_dir_all(&case).unwrap();
@@ -402,7 +402,7 @@ fn a_validation_stopped_by_sigterm_says_how_to_continue() {
         .args(args(&stopped))
         .output()
         .unwrap();
-    let marker = |case: &str| -> spheroflow::study::DoneMarker {
+    let marker = |case: &str| -> spheroflow::commands::study::DoneMarker {
         ron::from_str(&std::fs::read_to_string(runs.join(case).join("long").join("done.ron")).unwrap()).unwrap()
     };
     assert_eq!(marker("stopped").state_hash, marker("reference").state_hash);

@@ -4,7 +4,7 @@
 //! hold the same numbers, bit for bit (binary is exact, and `{:e}` of an f64 round-trips).
 
 use serde_json::Value;
-use spheroflow::vtk_read::VtkFile;
+use spheroflow::output::vtk_read::VtkFile;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -10,8 +10,8 @@
 #[path = "common/stop_by_signal.rs"]
 mod stop_by_signal;
 
-use spheroflow::sample_file::SampleReader;
-use spheroflow::study::DoneMarker;
+use spheroflow::commands::study::DoneMarker;
+use spheroflow::output::sample_file::SampleReader;
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

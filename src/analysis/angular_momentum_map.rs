@@ -5,8 +5,8 @@
 
 use super::csv_number;
 use super::grid::AnalysisGrid;
-use crate::plot::{CellMaps, MapPanel, Shading};
-use crate::sample::Sample;
+use crate::output::plot::{CellMaps, MapPanel, Shading};
+use crate::output::sample::Sample;
 use serde::{Deserialize, Serialize};
 
 /// Running mean `|I ω|` per x–z cell.

@@ -3,7 +3,7 @@
 //! Runs without gas give the cell size themselves.
 
 use super::AnalysisError;
-use crate::scenario::Scenario;
+use crate::input::scenario::Scenario;
 use glam::{DVec3, Vec3};
 use serde::{Deserialize, Serialize};
 

@@ -4,7 +4,7 @@
 //! `⟨|v_z|⟩_mid = Σ_t Σ_{p in band} |v_z(p, t)| / Σ_t N_band(t)`. The band follows the bed as it
 //! expands, so the measure is of the bed's middle whatever its height.
 
-use crate::sample::Sample;
+use crate::output::sample::Sample;
 use serde::{Deserialize, Serialize};
 
 /// Running `⟨|v_z|⟩_mid`.

@@ -1,4 +1,4 @@
-//! The analyses of SPEC §7: running accumulators fed one [`Sample`](crate::sample::Sample) at a
+//! The analyses of SPEC §7: running accumulators fed one [`Sample`](crate::output::sample::Sample) at a
 //! time (no sample is kept), each defined on the analysis grid ([`grid::AnalysisGrid`], the gas
 //! grid), their CSV files and figures per run ([`run_analysis::RunAnalysis`]) and the overlays and
 //! summary of a study ([`study_analysis::StudyAnalysis`]).
@@ -15,7 +15,7 @@ pub mod study_analysis;
 pub mod time_series;
 pub mod velocity_profile;
 
-use crate::plot::PlotError;
+use crate::output::plot::PlotError;
 use std::path::PathBuf;
 
 /// Why an analysis cannot be set up or written.
@@ -39,7 +39,7 @@ pub enum AnalysisError {
 
 /// Write `text` to `file` atomically, with the file named in the error.
 fn write_text(file: &std::path::Path, text: &str) -> Result<(), AnalysisError> {
-    crate::atomic::write_atomic(file, text.as_bytes()).map_err(|source| AnalysisError::Io {
+    crate::output::atomic::write_atomic(file, text.as_bytes()).map_err(|source| AnalysisError::Io {
         file: file.to_owned(),
         source,
     })

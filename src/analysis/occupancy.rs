@@ -5,8 +5,8 @@
 
 use super::csv_number;
 use super::grid::AnalysisGrid;
-use crate::plot::{Curve, LineFamily};
-use crate::sample::Sample;
+use crate::output::plot::{Curve, LineFamily};
+use crate::output::sample::Sample;
 use serde::{Deserialize, Serialize};
 
 /// Running occupancy of the layers of a grid.

@@ -12,8 +12,8 @@
 //! (across it) are counted alongside.
 
 use super::csv_number;
-use crate::plot::{Curve, LineFamily};
-use crate::sample::Sample;
+use crate::output::plot::{Curve, LineFamily};
+use crate::output::sample::Sample;
 use serde::{Deserialize, Serialize};
 
 /// Number of bins over `[−1, 1]`.

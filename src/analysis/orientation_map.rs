@@ -7,8 +7,8 @@
 
 use super::grid::AnalysisGrid;
 use super::{csv_number, short};
-use crate::plot::{CellMaps, MapPanel, Shading};
-use crate::sample::Sample;
+use crate::output::plot::{CellMaps, MapPanel, Shading};
+use crate::output::sample::Sample;
 use plotters::style::RGBColor;
 use serde::{Deserialize, Serialize};
 

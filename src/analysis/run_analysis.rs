@@ -10,7 +10,7 @@ use super::orientation_map::{self, OrientationMap};
 use super::time_series::{self, Bubbling, TimeSeries};
 use super::velocity_profile::{self, PAPER_HEIGHTS, VelocityProfiles};
 use super::{AnalysisError, csv_number, short, write_text};
-use crate::sample::Sample;
+use crate::output::sample::Sample;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

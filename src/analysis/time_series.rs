@@ -15,8 +15,8 @@
 //!   given.
 
 use super::csv_number;
-use crate::plot::{Curve, LineFamily};
-use crate::sample::Sample;
+use crate::output::plot::{Curve, LineFamily};
+use crate::output::sample::Sample;
 use serde::{Deserialize, Serialize};
 
 /// Highest frequency searched for the bubbling peak (Hz): bubbling beds cycle at about 0.5 to

@@ -6,8 +6,8 @@
 
 use super::grid::AnalysisGrid;
 use super::{csv_number, short};
-use crate::plot::{Curve, LineFamily};
-use crate::sample::Sample;
+use crate::output::plot::{Curve, LineFamily};
+use crate::output::sample::Sample;
 use serde::{Deserialize, Serialize};
 
 /// The paper's profile heights (m), cell centres of its 0.015 m grid.

@@ -11,13 +11,13 @@
 
 use super::check::Check;
 use super::finished_run::FinishedRun;
-use crate::key_settings::{KeySettings, resolved_text, set_keys};
-use crate::parse::{read_ron, read_scenario};
-use crate::run::{RunOptions, RunStopped};
-use crate::run_folder::FINAL_CHECKPOINT;
-use crate::scenario::{CreationSpec, Scenario};
-use crate::study::{Status, check_name, run_into, status, text_hash};
-use crate::validate::validate;
+use crate::commands::study::{Status, check_name, run_into, status, text_hash};
+use crate::input::key_settings::{KeySettings, resolved_text, set_keys};
+use crate::input::parse::{read_ron, read_scenario};
+use crate::input::scenario::{CreationSpec, Scenario};
+use crate::input::validate::validate;
+use crate::run::run_folder::FINAL_CHECKPOINT;
+use crate::run::run_loop::{RunOptions, RunStopped};
 use anyhow::{Context, Result, bail};
 use serde::Deserialize;
 use std::collections::BTreeSet;

@@ -1,13 +1,13 @@
 //! A run of a validation case that has finished: its plan, its folder and what it wrote, read
 //! back for the checks.
 
-use crate::checkpoint::Checkpoint;
-use crate::run_folder::{FINAL_CHECKPOINT, LOG_FILE};
-use crate::sample::Sample;
-use crate::sample_file::{SAMPLES_FILE, SampleReader};
-use crate::simulation::Simulation;
-use crate::study::DoneMarker;
-use crate::validate::RunPlan;
+use crate::commands::study::DoneMarker;
+use crate::input::validate::RunPlan;
+use crate::output::sample::Sample;
+use crate::output::sample_file::{SAMPLES_FILE, SampleReader};
+use crate::run::checkpoint::Checkpoint;
+use crate::run::run_folder::{FINAL_CHECKPOINT, LOG_FILE};
+use crate::run::simulation::Simulation;
 use anyhow::{Context, Result, bail};
 use std::path::PathBuf;
 

@@ -25,8 +25,8 @@
 use super::finished_run::FinishedRun;
 use super::outcome::CheckOutcome;
 use crate::analysis::time_series::bed_height;
-use crate::plot::{Curve, LineFamily};
-use crate::sample::Sample;
+use crate::output::plot::{Curve, LineFamily};
+use crate::output::sample::Sample;
 use anyhow::{Result, bail};
 use serde::Deserialize;
 

@@ -12,7 +12,7 @@ use super::finished_run::FinishedRun;
 use super::outcome::CheckOutcome;
 use crate::analysis::block_means::mean_and_spread;
 use crate::analysis::occupancy;
-use crate::analyze::window_analysis;
+use crate::commands::analyze::window_analysis;
 use anyhow::{Context, Result, bail};
 use serde::Deserialize;
 

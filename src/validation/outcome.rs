@@ -1,6 +1,6 @@
 //! What a validation check found: the numbers, the verdict, the source and the figures.
 
-use crate::plot::LineFamily;
+use crate::output::plot::LineFamily;
 
 /// What a check found.
 #[derive(Clone, Debug)]

@@ -17,7 +17,7 @@ use super::finished_run::FinishedRun;
 use super::outcome::CheckOutcome;
 use crate::analysis::block_means::mean_and_spread;
 use crate::analysis::time_series::dominant_period;
-use crate::plot::{Curve, LineFamily};
+use crate::output::plot::{Curve, LineFamily};
 use anyhow::{Result, bail};
 use serde::Deserialize;
 

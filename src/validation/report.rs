@@ -4,7 +4,7 @@
 use super::case::ValidationCase;
 use super::finished_run::FinishedRun;
 use super::outcome::CheckOutcome;
-use crate::atomic::write_atomic;
+use crate::output::atomic::write_atomic;
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

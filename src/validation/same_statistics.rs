@@ -1,7 +1,7 @@
 //! Two runs with the same statistics: a warm-started case against the same case started cold.
 //!
 //! Each run's samples from `from` on are cut into blocks of `block` seconds and analysed block by
-//! block ([`crate::analyze::block_summaries`]); each summary number (bed height, Δp, mid-bed
+//! block ([`crate::commands::analyze::block_summaries`]); each summary number (bed height, Δp, mid-bed
 //! `⟨|v_z|⟩`, the tails `|u_z| > 0.9` and `|u_z| < 0.1` of `f_p(u_z)`, `⟨|I ω|⟩`) has its mean
 //! over the blocks and standard error `e = s/√n`. The runs agree on a number when their means
 //! differ by at most `sigmas` combined errors `√(e_a² + e_b²)`; the check passes when they agree
@@ -9,7 +9,7 @@
 
 use super::finished_run::FinishedRun;
 use super::outcome::CheckOutcome;
-use crate::analyze::block_summaries;
+use crate::commands::analyze::block_summaries;
 use anyhow::{Context, Result};
 use serde::Deserialize;
 

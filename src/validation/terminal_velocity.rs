@@ -23,8 +23,8 @@
 
 use super::finished_run::FinishedRun;
 use super::outcome::CheckOutcome;
-use crate::plot::{Curve, LineFamily};
-use crate::sample::Sample;
+use crate::output::plot::{Curve, LineFamily};
+use crate::output::sample::Sample;
 use anyhow::{Context, Result, bail};
 use glam::DVec3;
 use serde::Deserialize;

@@ -26,6 +26,8 @@ pub struct FittedRange {
     pub high: f64,
     /// The publication of the fit.
     pub source: &'static str,
+    /// Its short name in column names (`zastawny` in `zastawny_extrapolated`).
+    pub key: &'static str,
 }
 
 /// Zastawny et al. (2012): `0.1 ≤ Re ≤ 300`.
@@ -33,6 +35,7 @@ pub const ZASTAWNY_RANGE: FittedRange = FittedRange {
     low: 0.1,
     high: 300.0,
     source: "Zastawny et al. (2012)",
+    key: "zastawny",
 };
 
 /// Sanjeevi et al. (2018): `0.1 ≤ Re ≤ 2000`.
@@ -40,6 +43,7 @@ pub const SANJEEVI_RANGE: FittedRange = FittedRange {
     low: 0.1,
     high: 2000.0,
     source: "Sanjeevi et al. (2018)",
+    key: "sanjeevi",
 };
 
 impl FittedRange {

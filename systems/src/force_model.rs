@@ -43,6 +43,20 @@ pub fn finite_coefficients(field: &str, coefficients: &[f64]) -> Vec<Refusal> {
         .collect()
 }
 
+/// One coefficient of a model's law over the Reynolds number and the incidence, with the
+/// published coefficients of one fit: a column of `spheroflow closures` and its figure.
+#[derive(Clone, Copy, Debug)]
+pub struct ClosureColumn {
+    /// The column's name in the table and its figure's file (`cl_zastawny`).
+    pub name: &'static str,
+    /// The quantity, as the figure's axis names it (`lift coefficient C_L`).
+    pub quantity: &'static str,
+    /// The fit: its publication and the Reynolds numbers of its data.
+    pub fit: FittedRange,
+    /// The coefficient at the Reynolds number `re` and the incidence `alpha` (rad).
+    pub coefficient: fn(f64, f64) -> f64,
+}
+
 /// A hydrodynamic force model: its parameters are the struct that implements it.
 pub trait ForceModel {
     /// The law and its source, in one line, as `check` prints it.
@@ -58,5 +72,15 @@ pub trait ForceModel {
     /// inflow lies inside them.
     fn fitted_range(&self) -> Option<FittedRange> {
         None
+    }
+
+    /// The coefficients of its law over `(Re, α)` with their published coefficients, one
+    /// [`ClosureColumn`] per fit, for `spheroflow closures`; none for a law that is not a
+    /// function of those two (the drag's own columns depend on the shape and the voidage too).
+    fn closure_columns() -> Vec<ClosureColumn>
+    where
+        Self: Sized,
+    {
+        Vec::new()
     }
 }

@@ -6,7 +6,9 @@
 //! drag always present and every other model an `Option` (`None`, off, by default). Its
 //! [`active`](crate::ForceModels::active) gives the models that are on in the list's order, which
 //! is the order their systems run in the `Hydrodynamics` phase; `check`, `validate` and the step
-//! builder enumerate the models from it, and [`KEYS`](crate::ForceModels::KEYS) names them all.
+//! builder enumerate the models from it, [`KEYS`](crate::ForceModels::KEYS) names them all, and
+//! [`closure_columns`](crate::ForceModels::closure_columns) gives what `spheroflow closures`
+//! tabulates.
 //! Its `from` switches a model on at a time in the run: the model's systems form its
 //! [`ForceSet`](crate::schedule::ForceSet), kept off until then by a run condition.
 
@@ -55,6 +57,14 @@ macro_rules! force_models {
                     }
                 )*
                 models
+            }
+
+            /// Every model's [`closure_columns`](crate::force_model::ForceModel::closure_columns),
+            /// in the registry's order: what `spheroflow closures` tabulates.
+            pub fn closure_columns() -> Vec<$crate::force_model::ClosureColumn> {
+                let mut columns = <$drag_ty as $crate::force_model::ForceModel>::closure_columns();
+                $(columns.extend(<$module::$ty as $crate::force_model::ForceModel>::closure_columns());)*
+                columns
             }
 
             /// These models with every one but the drag switched off.

@@ -37,6 +37,7 @@ pub mod schedule;
 pub mod segment;
 pub mod serial_time;
 pub mod shape;
+pub mod stability;
 pub mod time;
 pub mod turbulence;
 pub mod vans;

@@ -10,8 +10,8 @@
 
 use crate::components::{HydroForce, Pose};
 use crate::drag_closure::{GasProperties, ReynoldsConvention, di_felice_exponent};
-use crate::fitted_range::FittedRange;
-use crate::force_model::{ForceModel, Refusal, finite_coefficients};
+use crate::fitted_range::{FittedRange, SANJEEVI_RANGE, ZASTAWNY_RANGE};
+use crate::force_model::{ClosureColumn, ForceModel, Refusal, finite_coefficients};
 use crate::gas_fields::{GasFields, GasSettings};
 use crate::hydrodynamics::{Coupling, CouplingMode, SlipState, add_explicit_reaction};
 use crate::interpolation::Reading;
@@ -64,6 +64,24 @@ impl ForceModel for LiftModel {
 
     fn fitted_range(&self) -> Option<FittedRange> {
         Some(self.closure.fitted_range())
+    }
+
+    /// `C_L(Re, α)` of both fits with the paper's coefficients (SPEC §5, Eq. 14).
+    fn closure_columns() -> Vec<ClosureColumn> {
+        vec![
+            ClosureColumn {
+                name: "cl_zastawny",
+                quantity: "lift coefficient C_L",
+                fit: ZASTAWNY_RANGE,
+                coefficient: |re, alpha| ZastawnyLift::default().coefficient(re, alpha),
+            },
+            ClosureColumn {
+                name: "cl_sanjeevi",
+                quantity: "lift coefficient C_L",
+                fit: SANJEEVI_RANGE,
+                coefficient: |re, alpha| SanjeeviLift::default().coefficient(re, alpha),
+            },
+        ]
     }
 }
 

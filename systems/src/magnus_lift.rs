@@ -41,6 +41,7 @@ pub const OESTERLE_BUI_DINH_RANGE: FittedRange = FittedRange {
     low: 10.0,
     high: 140.0,
     source: "Oesterlé & Bui Dinh (1998)",
+    key: "oesterle_bui_dinh",
 };
 
 /// Which law gives the rotational lift coefficient `C_LR(Γ, Re_p)`.

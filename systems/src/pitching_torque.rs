@@ -9,8 +9,8 @@
 
 use crate::components::{HydroForce, Pose};
 use crate::drag_closure::{GasProperties, ReynoldsConvention};
-use crate::fitted_range::FittedRange;
-use crate::force_model::{ForceModel, Refusal, finite_coefficients};
+use crate::fitted_range::{FittedRange, SANJEEVI_RANGE, ZASTAWNY_RANGE};
+use crate::force_model::{ClosureColumn, ForceModel, Refusal, finite_coefficients};
 use crate::gas_fields::GasSettings;
 use crate::hydrodynamics::SlipState;
 use crate::lift_torque_closure::{OrientationFit, SanjeeviTorque, ZastawnyTorque, pitching_torque};
@@ -54,6 +54,24 @@ impl ForceModel for TorqueModel {
 
     fn fitted_range(&self) -> Option<FittedRange> {
         Some(self.closure.fitted_range())
+    }
+
+    /// `C_T(Re, α)` of both fits with the paper's coefficients (SPEC §5, Eq. 18).
+    fn closure_columns() -> Vec<ClosureColumn> {
+        vec![
+            ClosureColumn {
+                name: "ct_zastawny",
+                quantity: "pitching-torque coefficient C_T",
+                fit: ZASTAWNY_RANGE,
+                coefficient: |re, alpha| ZastawnyTorque::default().coefficient(re, alpha),
+            },
+            ClosureColumn {
+                name: "ct_sanjeevi",
+                quantity: "pitching-torque coefficient C_T",
+                fit: SANJEEVI_RANGE,
+                coefficient: |re, alpha| SanjeeviTorque::default().coefficient(re, alpha),
+            },
+        ]
     }
 }
 

@@ -1,11 +1,11 @@
 //! The column the force-model tests hold their particles in (tests/lift_torque.rs,
-//! tests/rotational_torque.rs, tests/magnus_lift.rs): 0.06 × 0.06 × 0.30 m in cells of 15 mm
+//! tests/rotational_torque.rs, tests/magnus_lift.rs, tests/held_rod_drag.rs, tests/force_models.rs): 0.06 × 0.06 × 0.30 m in cells of 15 mm
 //! (4 × 4 × 20), laminar gas rising from the distributor, the paper's contact law, steps of
 //! 1e-5 s and the gas every 10 of them.
 
-use spheroflow::parse::parse_scenario;
-use spheroflow::simulation::Simulation;
-use spheroflow::validate::validate;
+use spheroflow::input::parse::parse_scenario;
+use spheroflow::input::validate::validate;
+use spheroflow::run::simulation::Simulation;
 use std::path::Path;
 
 /// The paper's rod (L = 12 mm, 2R = 3 mm), as a scenario's `shape`.
@@ -40,24 +40,4 @@ pub fn simulation(text: &str, threads: usize) -> Simulation {
     let path = Path::new("column.ron");
     let plan = validate(parse_scenario(text, path).unwrap(), path).unwrap();
     Simulation::new(plan, threads).unwrap()
-}
-
-/// The systems of `sim`'s step in the order they run, by their short names (`compute_drag`).
-pub fn step_systems(sim: &Simulation) -> Vec<String> {
-    sim.system_order()
-        .iter()
-        .map(|name| name.rsplit("::").next().unwrap_or(name).to_string())
-        .collect()
-}
-
-/// `order` with `systems` inserted right after `anchor`, in their order.
-pub fn inserted_after(order: &[String], anchor: &str, systems: &[&str]) -> Vec<String> {
-    let mut v = Vec::new();
-    for s in order {
-        v.push(s.clone());
-        if s == anchor {
-            v.extend(systems.iter().map(|e| e.to_string()));
-        }
-    }
-    v
 }

@@ -2,9 +2,9 @@
 //! (`samples.bin`, every sampled moment) or its VTK frames (`particles.pvd` and the `.vtp` files
 //! it lists, in any of the encodings a run writes).
 
-use crate::sample::{ParticleSample, Sample};
-use crate::sample_file::{SAMPLES_FILE, SampleReader};
-use crate::vtk_read::{VtkFile, attribute};
+use crate::output::sample::{ParticleSample, Sample};
+use crate::output::sample_file::{SAMPLES_FILE, SampleReader};
+use crate::output::vtk_read::{VtkFile, attribute};
 use anyhow::{Context, Result, bail};
 use glam::Vec3;
 use std::path::{Path, PathBuf};

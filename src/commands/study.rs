@@ -2,7 +2,7 @@
 //!
 //! A study file names a bed scenario (run once), a base scenario and the cases; each case sets
 //! scenario keys by their dotted path (`gas.forces.lift`, `gas.forces.drag.reynolds`, `time_step`) to RON text.
-//! The keys are walked through the base's own structure ([`crate::key_path`]), so any key can be
+//! The keys are walked through the base's own structure ([`crate::input::key_path`]), so any key can be
 //! varied, a list element too (`[n]`), and a key the scenario does not have is refused by name;
 //! the result goes through [`validate`], and every case starts from the
 //! bed's `final.ckpt`. Everything that can be checked is checked before anything runs.
@@ -16,17 +16,19 @@
 //! mixed: the message names the folder to remove.
 
 use crate::analysis::study_analysis::StudyAnalysis;
-use crate::analyze::{block_summaries, whole_run_analysis};
-use crate::atomic::write_atomic;
-use crate::error::{Problem, ScenarioError};
-use crate::key_settings::{KeySettings, resolved_text, set_keys};
-use crate::parse::read_scenario;
-use crate::resume::resume_point;
-use crate::run::{RunOptions, RunStopped, RunSummary, Start, is_run_file, run_with, stop_signal};
-use crate::run_folder::{ANALYSIS_DIR, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, SCENARIO_FILE};
-use crate::scenario::{CreationSpec, Scenario};
-use crate::validate::{RunPlan, validate};
-use crate::warm_start::{WARM_START_FOLDER, WarmStartRecord, WarmStartSpec, case_refusal, drag_only, shared_state_from_case, time_refusal};
+use crate::commands::analyze::{block_summaries, whole_run_analysis};
+use crate::input::error::{Problem, ScenarioError};
+use crate::input::key_settings::{KeySettings, resolved_text, set_keys};
+use crate::input::parse::read_scenario;
+use crate::input::scenario::{CreationSpec, Scenario};
+use crate::input::validate::{RunPlan, validate};
+use crate::output::atomic::write_atomic;
+use crate::run::resume::resume_point;
+use crate::run::run_folder::{ANALYSIS_DIR, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, SCENARIO_FILE};
+use crate::run::run_loop::{RunOptions, RunStopped, RunSummary, Start, is_run_file, run_with, stop_signal};
+use crate::run::warm_start::{
+    WARM_START_FOLDER, WarmStartRecord, WarmStartSpec, case_refusal, drag_only, shared_state_from_case, time_refusal,
+};
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
@@ -895,7 +897,7 @@ fn write_study_analysis(study: &Study, cases: &[(String, Outcome)]) -> Result<Ve
     Ok(analysis.write(&dir)?)
 }
 
-/// Column of the pressure drop in a run's `log.csv` (see [`crate::run_log::GAS_COLUMNS`]).
+/// Column of the pressure drop in a run's `log.csv` (see [`crate::output::run_log::GAS_COLUMNS`]).
 const PRESSURE_DROP_COLUMN: &str = "pressure_drop_Pa";
 
 /// Mean of the pressure drop over the lines of a run's log, when it has a gas.

@@ -1,11 +1,11 @@
 //! Reading RON files (scenarios, coefficient fits): text to a value, with errors that name file,
 //! line, column and field (the innermost field on the path of the part being read, from
-//! [`crate::key_path`]).
+//! [`crate::input::key_path`]).
 
-use crate::error::ScenarioError;
-use crate::key_path::parse_with_path;
-use crate::moved_keys::moved_gas_field;
-use crate::scenario::Scenario;
+use crate::input::error::ScenarioError;
+use crate::input::key_path::parse_with_path;
+use crate::input::moved_keys::moved_gas_field;
+use crate::input::scenario::Scenario;
 use serde::de::DeserializeOwned;
 use std::path::Path;
 

@@ -1,8 +1,8 @@
 //! `spheroflow check`: the resolved scenario, the systems of the step in order, derived numbers.
 
-use crate::simulation::Simulation;
-use crate::validate::RunPlan;
-use crate::warm_start::WarmStartRecord;
+use crate::input::validate::RunPlan;
+use crate::run::simulation::Simulation;
+use crate::run::warm_start::WarmStartRecord;
 use spheroflow_systems::schedule::{Cadence, Phase, Switch};
 use std::fmt::Write as _;
 

@@ -1,11 +1,11 @@
 //! A scenario turned into a running simulation: the ECS world, the step schedule and the thread
 //! pool the systems' data-parallel loops run on.
 
-use crate::checkpoint::{Checkpoint, CheckpointError, ParticleRecord};
-use crate::insertion::{InsertionError, insert};
-use crate::sample::{ParticleSample, Sample};
-use crate::scenario::CreationSpec;
-use crate::validate::{RunPlan, continuation_mismatch};
+use crate::input::scenario::CreationSpec;
+use crate::input::validate::{RunPlan, continuation_mismatch};
+use crate::output::sample::{ParticleSample, Sample};
+use crate::run::checkpoint::{Checkpoint, CheckpointError, ParticleRecord};
+use crate::run::insertion::{InsertionError, insert};
 use bevy_ecs::prelude::*;
 use glam::{DQuat, DVec3};
 use spheroflow_systems::ForceModels;
@@ -21,6 +21,7 @@ use spheroflow_systems::neighbours::NeighbourList;
 use spheroflow_systems::particle_arrays::{ParticleArrays, collect_hydrodynamic_forces, publish_motion, publish_state};
 use spheroflow_systems::schedule::{ForceSet, Motion, Phase, PhaseTimings, StepBuilder, Switch, SystemCatalog};
 use spheroflow_systems::shape::{MassProperties, Shape};
+use spheroflow_systems::stability::{GuardSpec, Instability, check_stability};
 use spheroflow_systems::time::{SimulationClock, TimeStep};
 use spheroflow_systems::turbulence::{KEpsilonSettings, TurbulenceFields, solve_turbulence};
 use spheroflow_systems::void_fraction::SolidVolumeMapper;
@@ -327,6 +328,13 @@ impl Simulation {
     pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
         let pool = Arc::clone(&self.pool);
         pool.install(|| f(self))
+    }
+
+    /// The stability guards on the state as it stands, against `limits`
+    /// ([`spheroflow_systems::stability`]), on the current rayon pool (run it inside
+    /// [`Self::in_pool`] for the run's workers).
+    pub fn check_stability(&mut self, limits: &GuardSpec) -> Result<(), Instability> {
+        check_stability(&mut self.world, self.plan.shape.width(), limits)
     }
 
     /// Steps completed.

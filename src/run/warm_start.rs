@@ -4,9 +4,9 @@
 //! each case then continues its whole state (`particles.creation: WarmStart(path: ...)`) with
 //! its own models from t0 to its end.
 
-use crate::run_folder::FINAL_CHECKPOINT;
-use crate::scenario::{CreationSpec, Scenario};
-use crate::validate::RunPlan;
+use crate::input::scenario::{CreationSpec, Scenario};
+use crate::input::validate::RunPlan;
+use crate::run::run_folder::FINAL_CHECKPOINT;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

@@ -17,8 +17,8 @@
 //! takes every whole, verified record before such a tail and reports the tail as an
 //! [`IncompleteTail`] (a warning); a record that fails its CRC with records after it is an error.
 
-use crate::atomic::write_atomic;
-use crate::sample::{ParticleSample, Sample};
+use crate::output::atomic::write_atomic;
+use crate::output::sample::{ParticleSample, Sample};
 use glam::Vec3;
 use std::cmp::Ordering;
 use std::fs::{File, OpenOptions};

@@ -1,7 +1,7 @@
 //! Scenario files: one RON file describes a whole run. The field reference is in
-//! `scenarios/README.md`; every field is checked by [`crate::validate`] before a run starts.
+//! `scenarios/README.md`; every field is checked by [`crate::input::validate`] before a run starts.
 
-use crate::vtk_encoding::VtkEncoding;
+use crate::output::vtk_encoding::VtkEncoding;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use spheroflow_systems::ForceModels;
@@ -11,6 +11,7 @@ use spheroflow_systems::gas_fields::{BoundaryHalfCells, ConvectionForm, Distribu
 use spheroflow_systems::hydrodynamics::CouplingMode;
 use spheroflow_systems::interpolation::GasInterpolation;
 use spheroflow_systems::schedule::Motion;
+use spheroflow_systems::stability::GuardSpec;
 use spheroflow_systems::turbulence::{KEpsilonConstants, Production, Turbulence};
 use spheroflow_systems::void_fraction::{DEFAULT_VOID_FLOOR, VoidFractionMethod};
 use std::path::PathBuf;
@@ -513,58 +514,6 @@ impl Default for OutputSpec {
             checkpoint_interval: default_checkpoint_interval(),
             keep_checkpoints: false,
             vtk_format: VtkEncoding::default(),
-        }
-    }
-}
-
-/// The limits of the stability guards (scenario key `guards`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GuardSpec {
-    /// Largest overlap of a particle–particle or particle–wall contact over the particle width
-    /// `2R`, in (0, 1]. Default 0.1: the runs of the settling and fluidisation benchmarks (Hooke
-    /// contacts, 10⁴ N/m, ≥ 10 steps per collision) never log more than 0.032 at their log times
-    /// (`settle_small`: rods dropped onto the bed), so 0.1 is three times the deepest overlap a
-    /// resolved contact reaches here, and an overlap beyond it means a collision the time step or
-    /// the stiffness does not resolve.
-    #[serde(default = "default_max_overlap")]
-    pub max_overlap: f64,
-    /// Largest gas Courant number `C = Δt_gas Σ_a max|u_a| / h_a` of a cell, the maximum taken
-    /// over the two faces of the cell normal to each axis `a`. Default 1: the gas momentum is
-    /// advanced by forward Euler with first-order upwind convection (`systems/src/vans.rs`),
-    /// which makes the new face velocity a weighted mean of its old upwind neighbours, and so
-    /// bounded, exactly while `C ≤ 1`; above it the shortest waves grow every step. The explicit
-    /// diffusion takes a further `2 ν Δt Σ 1/h_a²` of the margin, which is small for a gas: 4e-5
-    /// for air in the paper's cells (ν = 1.5e-5 m²/s, Δt = 1e-4 s, h = 15 mm), 2e-3 more with an
-    /// eddy viscosity of 1e-3 Pa s, the order of the paper's k–ε inflow. With the second-order
-    /// convection `gas.convection: VanLeer` the guard holds the scheme's bound ½ where that is
-    /// lower ([`spheroflow_systems::convection::Convection::courant_limit`]).
-    #[serde(default = "default_max_cfl")]
-    pub max_cfl: f64,
-    /// Stop when the pressure solve of a gas step did not reach its tolerance within its
-    /// iteration cap (default `true`): the velocities of that step do not satisfy continuity.
-    #[serde(default = "default_stop_on_unconverged_pressure")]
-    pub stop_on_unconverged_pressure: bool,
-}
-
-fn default_max_overlap() -> f64 {
-    0.1
-}
-
-fn default_max_cfl() -> f64 {
-    1.0
-}
-
-fn default_stop_on_unconverged_pressure() -> bool {
-    true
-}
-
-impl Default for GuardSpec {
-    fn default() -> Self {
-        Self {
-            max_overlap: default_max_overlap(),
-            max_cfl: default_max_cfl(),
-            stop_on_unconverged_pressure: default_stop_on_unconverged_pressure(),
         }
     }
 }

@@ -21,17 +21,71 @@
 //! entry), so the report is the same whatever the number of threads; the gas scans, a few
 //! thousand cells, run on one thread.
 
-use crate::scenario::GuardSpec;
-use crate::simulation::Simulation;
+use crate::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
+use crate::contact::{ContactResults, OverlapContact};
+use crate::domain::Domain;
+use crate::gas_fields::{GasFields, GasSettings};
+use crate::neighbours::NeighbourList;
+use crate::particle_arrays::ParticleArrays;
+use crate::particle_arrays::publish_state;
+use crate::time::{SimulationClock, TimeStep};
+use bevy_ecs::prelude::*;
 use glam::DVec3;
 use rayon::prelude::*;
-use spheroflow_systems::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
-use spheroflow_systems::contact::{ContactResults, OverlapContact};
-use spheroflow_systems::domain::Domain;
-use spheroflow_systems::gas_fields::{GasFields, GasSettings};
-use spheroflow_systems::neighbours::NeighbourList;
-use spheroflow_systems::particle_arrays::ParticleArrays;
+use serde::{Deserialize, Serialize};
 use std::fmt;
+
+/// The limits of the stability guards (scenario key `guards`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuardSpec {
+    /// Largest overlap of a particle–particle or particle–wall contact over the particle width
+    /// `2R`, in (0, 1]. Default 0.1: the runs of the settling and fluidisation benchmarks (Hooke
+    /// contacts, 10⁴ N/m, ≥ 10 steps per collision) never log more than 0.032 at their log times
+    /// (`settle_small`: rods dropped onto the bed), so 0.1 is three times the deepest overlap a
+    /// resolved contact reaches here, and an overlap beyond it means a collision the time step or
+    /// the stiffness does not resolve.
+    #[serde(default = "default_max_overlap")]
+    pub max_overlap: f64,
+    /// Largest gas Courant number `C = Δt_gas Σ_a max|u_a| / h_a` of a cell, the maximum taken
+    /// over the two faces of the cell normal to each axis `a`. Default 1: the gas momentum is
+    /// advanced by forward Euler with first-order upwind convection ([`crate::vans`]),
+    /// which makes the new face velocity a weighted mean of its old upwind neighbours, and so
+    /// bounded, exactly while `C ≤ 1`; above it the shortest waves grow every step. The explicit
+    /// diffusion takes a further `2 ν Δt Σ 1/h_a²` of the margin, which is small for a gas: 4e-5
+    /// for air in the paper's cells (ν = 1.5e-5 m²/s, Δt = 1e-4 s, h = 15 mm), 2e-3 more with an
+    /// eddy viscosity of 1e-3 Pa s, the order of the paper's k–ε inflow. With the second-order
+    /// convection `gas.convection: VanLeer` the guard holds the scheme's bound ½ where that is
+    /// lower ([`crate::convection::Convection::courant_limit`]).
+    #[serde(default = "default_max_cfl")]
+    pub max_cfl: f64,
+    /// Stop when the pressure solve of a gas step did not reach its tolerance within its
+    /// iteration cap (default `true`): the velocities of that step do not satisfy continuity.
+    #[serde(default = "default_stop_on_unconverged_pressure")]
+    pub stop_on_unconverged_pressure: bool,
+}
+
+fn default_max_overlap() -> f64 {
+    0.1
+}
+
+fn default_max_cfl() -> f64 {
+    1.0
+}
+
+fn default_stop_on_unconverged_pressure() -> bool {
+    true
+}
+
+impl Default for GuardSpec {
+    fn default() -> Self {
+        Self {
+            max_overlap: default_max_overlap(),
+            max_cfl: default_max_cfl(),
+            stop_on_unconverged_pressure: default_stop_on_unconverged_pressure(),
+        }
+    }
+}
 
 /// Particles one thread scans in a row.
 const CHUNK: usize = 4096;
@@ -325,38 +379,42 @@ impl fmt::Display for Instability {
     }
 }
 
-/// Check the state of `sim` against `limits` (see the module documentation for the order of the
-/// checks). Runs on the current rayon thread pool; reads the state and changes nothing (the
-/// `&mut` is for the ECS queries).
-pub fn check_stability(sim: &mut Simulation, limits: &GuardSpec) -> Result<(), Instability> {
-    let failure = first_failure(sim, limits);
+/// Check the state of `world`, a bed of particles `width` wide (`2R`), against `limits` (see the
+/// module documentation for the order of the checks). Runs on the current rayon thread pool;
+/// changes nothing but, when the live state fails its first scan, the particle components,
+/// which it brings up to date with the live state to find the particle at fault.
+pub fn check_stability(world: &mut World, width: f64, limits: &GuardSpec) -> Result<(), Instability> {
+    let failure = first_failure(world, width, limits);
     match failure {
         None => Ok(()),
-        Some(failure) => Err(Instability {
-            step: sim.step_count(),
-            time: sim.time(),
-            failure: Box::new(failure),
-        }),
+        Some(failure) => {
+            let step = world.resource::<SimulationClock>().step;
+            Err(Instability {
+                step,
+                time: step as f64 * world.resource::<TimeStep>().dt,
+                failure: Box::new(failure),
+            })
+        }
     }
 }
 
-fn first_failure(sim: &mut Simulation, limits: &GuardSpec) -> Option<Failure> {
+fn first_failure(world: &mut World, width: f64, limits: &GuardSpec) -> Option<Failure> {
     // The gas first: a non-finite gas value reaches the drag of every particle in its cell
     // within one coupling step, so it is the cause where both are found.
-    if let Some(gas) = sim.resource::<GasFields>()
+    if let Some(gas) = world.get_resource::<GasFields>()
         && let Some(f) = non_finite_gas(gas)
     {
         return Some(f);
     }
-    let domain = sim.plan.domain;
-    if let Some(f) = particle_failure(sim, &domain) {
+    let domain = *world.get_resource::<Domain>()?;
+    if let Some(f) = particle_failure(world, &domain) {
         return Some(f);
     }
-    if let Some(f) = deepest_overlap(sim, limits.max_overlap) {
+    if let Some(f) = deepest_overlap(world, width, limits.max_overlap) {
         return Some(f);
     }
-    let gas = sim.resource::<GasFields>()?;
-    let settings = sim.resource::<GasSettings>()?;
+    let gas = world.get_resource::<GasFields>()?;
+    let settings = world.get_resource::<GasSettings>()?;
     if let Some(f) = courant(
         gas,
         settings.time_step,
@@ -376,13 +434,14 @@ fn first_failure(sim: &mut Simulation, limits: &GuardSpec) -> Option<Failure> {
 
 /// The first particle, in index order, with a non-finite quantity or a centre outside the box
 /// (for one particle, a non-finite quantity first).
-fn particle_failure(sim: &mut Simulation, domain: &Domain) -> Option<Failure> {
+fn particle_failure(world: &mut World, domain: &Domain) -> Option<Failure> {
     // The live state passes as a whole in one scan; only a bed that fails it is searched in the
     // components for the first particle and quantity at fault.
-    if sim.resource::<ParticleArrays>().and_then(|a| a.finite_and_inside(domain)) == Some(true) {
+    if world.get_resource::<ParticleArrays>().and_then(|a| a.finite_and_inside(domain)) == Some(true) {
         return None;
     }
-    let world = sim.world();
+    publish_state(world);
+    let world = &*world;
     let mut query = world.try_query::<(&Pose, &Velocity, &AngularMomentum, &ContactForce, &HydroForce)>()?;
     // Every particle has the same components, so the table chunks hold the particles in index
     // order, as the snapshot and the checkpoint list them.
@@ -508,11 +567,10 @@ fn sum_is_finite(values: &[f64]) -> bool {
 }
 
 /// The deepest overlap when it is over `limit` times the width; particle indices are query rows.
-fn deepest_overlap(sim: &Simulation, limit: f64) -> Option<Failure> {
-    let width = sim.plan.shape.width();
-    let results = sim.resource::<ContactResults>()?;
-    let list = sim.resource::<NeighbourList>()?;
-    let order = &sim.resource::<ParticleArrays>()?.order;
+fn deepest_overlap(world: &World, width: f64, limit: f64) -> Option<Failure> {
+    let results = world.get_resource::<ContactResults>()?;
+    let list = world.get_resource::<NeighbourList>()?;
+    let order = &world.get_resource::<ParticleArrays>()?.order;
     // The largest overlap alone is a plain maximum; which contact has it is only looked for
     // when it is over the limit.
     if results.max_overlap() / width <= limit {

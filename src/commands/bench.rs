@@ -2,10 +2,9 @@
 //! with the share of each phase of the step, the peak memory per particle, and what a run's
 //! upkeep costs beside the steps: writing a checkpoint and checking the stability guards.
 
-use crate::run::GUARD_INTERVAL_WITHOUT_GAS;
-use crate::simulation::Simulation;
-use crate::stability::check_stability;
-use crate::validate::RunPlan;
+use crate::input::validate::RunPlan;
+use crate::run::cadence::GUARD_INTERVAL_WITHOUT_GAS;
+use crate::run::simulation::Simulation;
 use anyhow::Result;
 use spheroflow_systems::contact::ContactResults;
 use spheroflow_systems::neighbours::NeighbourList;
@@ -313,7 +312,7 @@ fn upkeep(sim: &mut Simulation, step_seconds: f64) -> Result<Upkeep> {
     let checkpoint_bytes = std::fs::metadata(&path)?.len();
     std::fs::remove_dir_all(&dir)?;
     let guards = sim.plan.scenario.guards;
-    let guard_seconds = median_seconds(21, || Ok(sim.in_pool(|sim| check_stability(sim, &guards))?))?;
+    let guard_seconds = median_seconds(21, || Ok(sim.in_pool(|sim| sim.check_stability(&guards))?))?;
     Ok(Upkeep {
         checkpoint_bytes,
         checkpoint_seconds,

@@ -1,10 +1,10 @@
 //! Checks every scenario value against its physical and numerical limits before a run, and
 //! resolves the derived numbers (mass, inertia, damping, collision time) the run uses.
 
-use crate::checkpoint::Checkpoint;
-use crate::error::{Problem, ScenarioError};
-use crate::scenario::{ContactSpec, CreationSpec, GasSpec, GuardSpec, SamplingSpec, Scenario, ShapeSpec};
-use crate::segment_overlap::overlapping_pair;
+use crate::input::error::{Problem, ScenarioError};
+use crate::input::scenario::{ContactSpec, CreationSpec, GasSpec, SamplingSpec, Scenario, ShapeSpec};
+use crate::input::segment_overlap::overlapping_pair;
+use crate::run::checkpoint::Checkpoint;
 use glam::DVec3;
 use spheroflow_systems::ForceModels;
 use spheroflow_systems::contact::ContactLaws;
@@ -15,6 +15,7 @@ use spheroflow_systems::fluid_grid::FluidGrid;
 use spheroflow_systems::gas_fields::{GasNumerics, GasSettings};
 use spheroflow_systems::hydrodynamics::Coupling;
 use spheroflow_systems::shape::{MassProperties, Shape};
+use spheroflow_systems::stability::GuardSpec;
 use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, Turbulence};
 use spheroflow_systems::void_fraction::VoidFractionMethod;
 use std::path::{Path, PathBuf};

@@ -3,11 +3,9 @@
 //! several are given): `cd.png` for the drag and one figure per lift and torque column of the
 //! table (`cl_zastawny.png`, …, `ct_custom.png`), named as the column.
 
-use crate::closures::{ClosureGrid, ClosuresError, Column, Correlation};
-use crate::plot::{Curve, LineFamily};
+use crate::commands::closures::{ClosureGrid, ClosuresError, Column};
+use crate::output::plot::{Curve, LineFamily};
 use spheroflow_systems::drag_closure::{Sphericities, holzer_sommerfeld_cd};
-use spheroflow_systems::lift::LiftClosure;
-use spheroflow_systems::pitching_torque::TorqueClosure;
 use spheroflow_systems::shape::Shape;
 use std::path::{Path, PathBuf};
 
@@ -65,12 +63,7 @@ fn curves(grid: &ClosureGrid, f: impl Fn(f64, f64) -> f64) -> Vec<Curve> {
 /// The heading of a lift or torque column: the correlation by name, and where its coefficients
 /// come from.
 fn title(column: &Column) -> String {
-    let (author, quantity) = match column.correlation {
-        Correlation::Lift(LiftClosure::Zastawny(_)) => ("Zastawny et al. (2012)", "lift coefficient C_L"),
-        Correlation::Lift(LiftClosure::Sanjeevi(_)) => ("Sanjeevi et al. (2018)", "lift coefficient C_L"),
-        Correlation::Torque(TorqueClosure::Zastawny(_)) => ("Zastawny et al. (2012)", "pitching-torque coefficient C_T"),
-        Correlation::Torque(TorqueClosure::Sanjeevi(_)) => ("Sanjeevi et al. (2018)", "pitching-torque coefficient C_T"),
-    };
+    let (author, quantity) = (column.fit.source, column.quantity);
     match &column.file {
         None => format!("{author} {quantity}, fit for L/2R = 4"),
         // The file's name only: a long path would run off the figure.
@@ -84,15 +77,12 @@ fn title(column: &Column) -> String {
 
 /// The figure of one lift or torque column.
 fn column_figure(grid: &ClosureGrid, column: &Column) -> LineFamily {
-    let y_label = match column.correlation {
-        Correlation::Lift(_) => "lift coefficient C_L (–)",
-        Correlation::Torque(_) => "pitching-torque coefficient C_T (–)",
-    };
+    let y_label = format!("{} (–)", column.quantity);
     LineFamily {
         title: title(column),
         subtitle: particle(grid),
         x_label: "incidence α (°)".into(),
-        y_label: y_label.into(),
+        y_label,
         x_range: (0.0, 90.0),
         y_range: None,
         curves: curves(grid, |re, alpha| column.correlation.coefficient(re, alpha)),

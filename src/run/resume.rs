@@ -3,13 +3,13 @@
 //! change, to stop earlier or go on longer); PATH is the run's output folder, whose latest
 //! checkpoint is taken, or one checkpoint file in it (or in its `checkpoints/` folder).
 
-use crate::checkpoint::Checkpoint;
-use crate::key_path::differences;
-use crate::parse::read_scenario;
-use crate::run::Start;
-use crate::run_folder::{CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, SCENARIO_FILE};
-use crate::scenario::Scenario;
-use crate::validate::RunPlan;
+use crate::input::key_path::differences;
+use crate::input::parse::read_scenario;
+use crate::input::scenario::Scenario;
+use crate::input::validate::RunPlan;
+use crate::run::checkpoint::Checkpoint;
+use crate::run::run_folder::{CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, SCENARIO_FILE};
+use crate::run::run_loop::Start;
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 

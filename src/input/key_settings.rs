@@ -1,13 +1,13 @@
 //! Scenario keys set by their dotted path (`gas.forces.lift`, `gas.forces.drag.reynolds`, `time_step`) to RON
 //! text: the cases of a study, and `--set KEY=VALUE` of `spheroflow run` and `bench`.
 //!
-//! Each key is walked through the scenario's own structure ([`crate::key_path`]), so a default the
+//! Each key is walked through the scenario's own structure ([`crate::input::key_path`]), so a default the
 //! file leaves out can be set too, a list element is addressed as `[n]`, and a key the scenario
 //! does not have is refused by name with the fields there are.
 
-use crate::key_path::{KeyPath, KeyPathError, set};
-use crate::moved_keys::moved_gas_field;
-use crate::scenario::Scenario;
+use crate::input::key_path::{KeyPath, KeyPathError, set};
+use crate::input::moved_keys::moved_gas_field;
+use crate::input::scenario::Scenario;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer};
 use std::fmt;
@@ -95,7 +95,7 @@ fn with_moved_key(error: KeyPathError) -> String {
 }
 
 /// `scenario` with every key of `keys` set, in order. The values' limits are not checked here:
-/// the result goes through [`crate::validate`] like any scenario.
+/// the result goes through [`crate::input::validate`] like any scenario.
 pub fn set_keys(scenario: &Scenario, keys: &KeySettings) -> Result<Scenario, KeyError> {
     let mut scenario = scenario.clone();
     for (key, value) in &keys.0 {

@@ -1,5 +1,5 @@
 //! Reading back the data arrays of the VTK XML files spheroflow writes, in any of its encodings
-//! ([`crate::vtk_encoding`]): inline text, or appended raw binary with or without zlib blocks.
+//! ([`crate::output::vtk_encoding`]): inline text, or appended raw binary with or without zlib blocks.
 //! `render` draws a run's frames from them.
 
 use anyhow::{Context, Result, bail, ensure};

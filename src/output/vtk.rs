@@ -3,9 +3,9 @@
 //! `output.vtk_format` ([`VtkEncoding`]), and a ParaView collection (`.pvd`) that ties the frames
 //! to simulated time.
 
-use crate::atomic::write_atomic;
-use crate::simulation::ParticleSnapshot;
-use crate::vtk_encoding::{VtkDocument, VtkEncoding};
+use crate::output::atomic::write_atomic;
+use crate::output::vtk_encoding::{VtkDocument, VtkEncoding};
+use crate::run::simulation::ParticleSnapshot;
 use glam::DVec3;
 use spheroflow_systems::gas_fields::GasFields;
 use std::fmt::Write as _;

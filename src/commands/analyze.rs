@@ -10,10 +10,10 @@ use crate::analysis::AnalysisError;
 use crate::analysis::block_means::BlockSummaries;
 use crate::analysis::grid::AnalysisGrid;
 use crate::analysis::run_analysis::{AnalysisOptions, RunAnalysis};
-use crate::error::ScenarioError;
-use crate::parse::read_scenario;
-use crate::run_folder::{ANALYSIS_DIR, SCENARIO_FILE, run_name};
-use crate::sample_file::{IncompleteTail, SAMPLES_FILE, SampleFileError, SampleReader};
+use crate::input::error::ScenarioError;
+use crate::input::parse::read_scenario;
+use crate::output::sample_file::{IncompleteTail, SAMPLES_FILE, SampleFileError, SampleReader};
+use crate::run::run_folder::{ANALYSIS_DIR, SCENARIO_FILE, run_name};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 

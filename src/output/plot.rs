@@ -10,7 +10,7 @@
 //! Maps of cells ([`CellMaps`]): one panel per case side by side, each cell coloured by its
 //! category or on a sequential colour scale, with a common legend or colour bar.
 
-use crate::atomic::write_atomic;
+use crate::output::atomic::write_atomic;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
@@ -27,7 +27,7 @@ pub const HEIGHT: u32 = 800;
 /// default.
 pub(crate) const FONT_FAMILY: &str = "sans-serif";
 /// The embedded font: DejaVu Sans (Bitstream Vera licence, see `assets/fonts/LICENSE`).
-const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 /// Width of the legend column at the right of the figure (pixels).
 const LEGEND_WIDTH: u32 = 270;
 /// Line width of the curves (pixels).

@@ -4,26 +4,24 @@
 //! whole at every moment, so a run that stops midway keeps what it wrote, and a run continued from
 //! a checkpoint (`--resume`) writes bit for bit what the uninterrupted run would have.
 
-use crate::atomic::{TEMPORARY_SUFFIX, remove_if_present, remove_temporaries, write_atomic};
-use crate::checkpoint::Checkpoint;
-use crate::run_folder::{
+use crate::input::validate::RunPlan;
+use crate::output::atomic::{TEMPORARY_SUFFIX, remove_if_present, remove_temporaries, write_atomic};
+use crate::output::sample_file::SAMPLES_FILE;
+use crate::output::vtk::particles_vtp;
+use crate::run::cadence::{Cadence, Event};
+use crate::run::checkpoint::Checkpoint;
+use crate::run::run_folder::{
     CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, LAST_GOOD_CHECKPOINT, LAST_GOOD_FRAME, LOG_FILE, SCENARIO_FILE,
 };
-use crate::run_outputs::RunOutputs;
-use crate::sample_file::SAMPLES_FILE;
-use crate::simulation::Simulation;
-use crate::stability::{Instability, check_stability};
-use crate::validate::RunPlan;
-use crate::vtk::particles_vtp;
+use crate::run::run_outputs::RunOutputs;
+use crate::run::simulation::Simulation;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use spheroflow_systems::stability::Instability;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
-
-/// DEM steps between guard checks in a run without gas (with gas: every coupling step).
-pub const GUARD_INTERVAL_WITHOUT_GAS: u64 = 10;
 
 /// How a run went.
 #[derive(Clone, Debug)]
@@ -140,11 +138,6 @@ impl RunStopped {
     }
 }
 
-/// Steps in an interval of simulated time (at least 1).
-fn steps_in(interval: f64, dt: f64) -> u64 {
-    ((interval / dt).round() as u64).max(1)
-}
-
 /// Run `plan` afresh into `out` on `threads` threads; `progress` shows a bar on the terminal.
 pub fn run(plan: RunPlan, out: &Path, threads: usize, progress: bool) -> Result<RunSummary> {
     let options = RunOptions {
@@ -167,170 +160,228 @@ pub fn stop_signal(stop: &Option<Arc<AtomicUsize>>) -> Option<usize> {
 /// Run `plan` into `out` from `start`.
 ///
 /// The resolved scenario is written first, and the temporaries of writes a kill interrupted are
-/// removed. Each step is followed, in this order, by its log line, sample and frame (when due),
-/// the stability guards (every coupling step; every [`GUARD_INTERVAL_WITHOUT_GAS`] steps without
-/// gas; and before every checkpoint), then the checkpoint (when due). A stop request is honoured
-/// between steps. When a guard fails, the state of the last check that passed is made again by
-/// replaying from the last checkpoint (the run is deterministic) and written as
-/// [`LAST_GOOD_CHECKPOINT`] and [`LAST_GOOD_FRAME`].
+/// removed. The steps between two output events run in one go; after them come the events due
+/// ([`Cadence`]), in this order: the log line, the sample, the frame, the stability guards (every
+/// coupling step; every [`crate::run::cadence::GUARD_INTERVAL_WITHOUT_GAS`] steps without gas; and before every
+/// checkpoint), then the checkpoint. A stop request is honoured between steps. When a guard
+/// fails, the state of the last check that passed is made again by replaying from the last
+/// checkpoint (the run is deterministic) and written as [`LAST_GOOD_CHECKPOINT`] and
+/// [`LAST_GOOD_FRAME`].
 pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -> Result<RunSummary> {
+    prepare_folder(&plan, out)?;
+    let cadence = Cadence::of(&plan);
+    let mut run = Running::begin(plan, out, options, start, &cadence)?;
+    let mut step = run.first_step;
+    while step < cadence.last_step && !run.came_to_rest {
+        if let Some(signal) = stop_signal(&options.stop) {
+            return Err(run.interrupted(signal));
+        }
+        let next = cadence.next_after(step);
+        run.sim.steps(next - step);
+        step = next;
+        for event in [Event::Log, Event::Sample, Event::Frame, Event::Guards, Event::Checkpoint] {
+            if cadence.due(event, step, run.came_to_rest) {
+                run.event(event)?;
+            }
+        }
+    }
+    run.finish()
+}
+
+/// Write the resolved scenario of `plan` into `out` and remove the temporaries of writes a kill
+/// interrupted.
+fn prepare_folder(plan: &RunPlan, out: &Path) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))?;
     let resolved = ron::ser::to_string_pretty(&plan.scenario, ron::ser::PrettyConfig::default()).context("cannot encode the scenario")?;
     write_atomic(&out.join(SCENARIO_FILE), resolved.as_bytes()).with_context(|| format!("cannot write into {}", out.display()))?;
     for dir in [out.to_path_buf(), out.join(KEPT_CHECKPOINTS)] {
         remove_temporaries(&dir, is_run_file).with_context(|| format!("cannot clear unfinished writes in {}", dir.display()))?;
     }
+    Ok(())
+}
 
-    let steps = plan.steps;
-    let dt = plan.scenario.time_step;
-    let output = plan.scenario.output.clone();
-    let log_every = steps_in(output.log_interval, dt);
-    let vtk_every = output.vtk_interval.map(|i| steps_in(i, dt));
-    let checkpoint_every = output.checkpoint_interval.map(|i| steps_in(i, dt));
-    let guard_every = plan.gas.as_ref().map_or(GUARD_INTERVAL_WITHOUT_GAS, |g| g.coupling.interval);
-    let guards = plan.scenario.guards;
-    let rest_speed = plan.scenario.stop_when_at_rest;
-    let replay_plan = plan.clone();
+/// A run under way: the simulation, its outputs, and what the loop keeps between events.
+struct Running<'a> {
+    sim: Simulation,
+    outputs: RunOutputs,
+    out: &'a Path,
+    options: &'a RunOptions,
+    /// The plan as given, for replaying to the last good state.
+    replay_plan: RunPlan,
+    /// The last checkpoint written (or resumed from).
+    last: LastCheckpoint,
+    /// The step this invocation started from, and its particles.
+    first_step: u64,
+    particles: u64,
+    /// The bed came to rest (the run ends).
+    came_to_rest: bool,
+    /// The last step whose state passed the guards.
+    good_step: u64,
+    bar: ProgressBar,
+    clock: Instant,
+}
 
-    let (mut sim, mut outputs, mut last, mut came_to_rest) = match start {
-        Start::Fresh => {
-            remove_checkpoints(out)?;
-            let mut sim = Simulation::new(plan, options.threads)?;
-            if let Err(instability) = sim.in_pool(|sim| check_stability(sim, &guards)) {
-                let left = "the initial state fails the guards: nothing was run".to_string();
-                return Err(RunStopped::Unstable { instability, left }.into());
+impl<'a> Running<'a> {
+    /// The simulation of `plan` at `start`, with its outputs created or continued. A fresh run
+    /// checks its initial state against the guards and writes its first sample and frame.
+    fn begin(plan: RunPlan, out: &'a Path, options: &'a RunOptions, start: Start, cadence: &Cadence) -> Result<Self> {
+        let replay_plan = plan.clone();
+        let (mut sim, outputs, last, came_to_rest) = match start {
+            Start::Fresh => {
+                remove_checkpoints(out)?;
+                let guards = plan.scenario.guards;
+                let mut sim = Simulation::new(plan, options.threads)?;
+                if let Err(instability) = sim.in_pool(|sim| sim.check_stability(&guards)) {
+                    let left = "the initial state fails the guards: nothing was run".to_string();
+                    return Err(RunStopped::Unstable { instability, left }.into());
+                }
+                let n = sim.particle_count();
+                let mut outputs = RunOutputs::create(out, &sim.plan, n)?;
+                outputs.sample(&mut sim)?;
+                if cadence.has_frames() {
+                    outputs.frame(&mut sim)?;
+                }
+                (sim, outputs, None, false)
             }
-            let n = sim.particle_count();
-            let mut outputs = RunOutputs::create(out, &sim.plan, n)?;
-            outputs.sample(&mut sim)?;
-            if vtk_every.is_some() {
-                outputs.frame(&mut sim)?;
+            Start::Resume { checkpoint, path } => {
+                let progress = checkpoint.progress.clone().with_context(|| {
+                    format!(
+                        "{} was not written by a run, so there are no outputs to continue; start a new run from it with particles.creation: Checkpoint(path: ...)",
+                        path.display()
+                    )
+                })?;
+                let at_rest = progress.came_to_rest;
+                let mut sim = Simulation::resume(plan, (*checkpoint).clone(), &path, options.threads)?;
+                let n = sim.particle_count();
+                let outputs = RunOutputs::resume(out, &sim.plan, n, progress)?;
+                (sim, outputs, Some((*checkpoint, path)), at_rest)
             }
-            (sim, outputs, None, false)
-        }
-        Start::Resume { checkpoint, path } => {
-            let progress = checkpoint.progress.clone().with_context(|| {
-                format!(
-                    "{} was not written by a run, so there are no outputs to continue; start a new run from it with particles.creation: Checkpoint(path: ...)",
-                    path.display()
-                )
-            })?;
-            let at_rest = progress.came_to_rest;
-            let mut sim = Simulation::resume(plan, (*checkpoint).clone(), &path, options.threads)?;
-            let n = sim.particle_count();
-            let outputs = RunOutputs::resume(out, &sim.plan, n, progress)?;
-            (sim, outputs, Some((*checkpoint, path)), at_rest)
-        }
-    };
-    let n = sim.particle_count() as u64;
-    let first_step = sim.step_count();
-
-    let bar = if options.progress {
-        ProgressBar::new(steps - first_step)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {percent:>3}% t = {msg} | elapsed {elapsed_precise} | ETA {eta_precise}")
-            .expect("valid template"),
-    );
-    let clock = Instant::now();
-    let mut good_step = first_step;
-    // The steps between two events (a log line, a sample, a frame, a check of the guards, a
-    // checkpoint) run in one go; signals are looked at between them, at least every
-    // `guard_every` steps.
-    let sampling = sim.plan.sampling;
-    let next_event = |step: u64| {
-        let next_multiple = |every: u64| (step / every + 1) * every;
-        [Some(log_every), Some(guard_every), vtk_every, checkpoint_every]
-            .into_iter()
-            .flatten()
-            .map(next_multiple)
-            .chain(sampling.map(|s| s.next_sample_after(step)))
-            .fold(steps, u64::min)
-    };
-    let mut step = first_step;
-    while step < steps {
-        if came_to_rest {
-            // Continued from the checkpoint of a run that ended at rest: it is finished.
-            break;
-        }
-        if let Some(signal) = stop_signal(&options.stop) {
-            bar.finish_and_clear();
-            let path = out.join(CHECKPOINT_FILE);
-            write_checkpoint(&mut sim, &mut outputs, out, false, &mut last).map_err(|e| output_failed(e, &last))?;
-            return Err(RunStopped::Interrupted {
-                signal,
-                step: sim.step_count(),
-                time: sim.time(),
-                checkpoint: path,
-                folder: out.to_path_buf(),
-            }
-            .into());
-        }
-        let target = next_event(step);
-        sim.steps(target - step);
-        step = target;
-        if step % log_every == 0 || step == steps {
-            let line = outputs.log(&mut sim).map_err(|e| output_failed(e, &last))?;
-            let elapsed = clock.elapsed().as_secs_f64();
-            bar.set_position(step - first_step);
-            bar.set_message(format!(
-                "{:.4} s of {:.4} s | {:.3e} particle-steps/s",
-                sim.time(),
-                steps as f64 * dt,
-                ((step - first_step) * n) as f64 / elapsed
-            ));
-            if rest_speed.is_some_and(|v| line.energy.rms_speed() < v) {
-                came_to_rest = true;
-            }
-        }
-        outputs.sample(&mut sim).map_err(|e| output_failed(e, &last))?;
-        if vtk_every.is_some_and(|e| step % e == 0) || (vtk_every.is_some() && came_to_rest) {
-            outputs.frame(&mut sim).map_err(|e| output_failed(e, &last))?;
-        }
-        let checkpoint_due = checkpoint_every.is_some_and(|e| step % e == 0) && step < steps && !came_to_rest;
-        if step % guard_every == 0 || checkpoint_due || step == steps || came_to_rest {
-            if let Err(instability) = sim.in_pool(|sim| check_stability(sim, &guards)) {
-                bar.finish_and_clear();
-                let left = match last_good(replay_plan, &last, good_step, options.threads, out) {
-                    Ok(left) => left,
-                    Err(e) => format!("the last state that passed the guards (step {good_step}) could not be written: {e:#}"),
-                };
-                return Err(RunStopped::Unstable { instability, left }.into());
-            }
-            good_step = step;
-        }
-        if checkpoint_due {
-            write_checkpoint(&mut sim, &mut outputs, out, output.keep_checkpoints, &mut last).map_err(|e| output_failed(e, &last))?;
-        }
-        if came_to_rest {
-            break;
-        }
+        };
+        let first_step = sim.step_count();
+        let bar = if options.progress {
+            ProgressBar::new(cadence.last_step - first_step)
+        } else {
+            ProgressBar::hidden()
+        };
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {percent:>3}% t = {msg} | elapsed {elapsed_precise} | ETA {eta_precise}")
+                .expect("valid template"),
+        );
+        Ok(Self {
+            particles: sim.particle_count() as u64,
+            sim,
+            outputs,
+            out,
+            options,
+            replay_plan,
+            last,
+            first_step,
+            came_to_rest,
+            good_step: first_step,
+            bar,
+            clock: Instant::now(),
+        })
     }
-    bar.finish_and_clear();
-    let wall_seconds = clock.elapsed().as_secs_f64();
-    let taken = sim.step_count() - first_step;
-    let mut checkpoint = sim.checkpoint();
-    let mut progress = outputs.progress();
-    progress.came_to_rest = came_to_rest;
-    checkpoint.progress = Some(progress);
-    outputs.finish().map_err(|e| output_failed(e, &last))?;
-    checkpoint
-        .write(&out.join(FINAL_CHECKPOINT))
-        .map_err(|e| output_failed(e.into(), &last))?;
-    // The final checkpoint supersedes the last interval one.
-    let interval = out.join(CHECKPOINT_FILE);
-    remove_if_present(&interval).with_context(|| format!("cannot remove {}", interval.display()))?;
-    Ok(RunSummary {
-        steps: taken,
-        last_step: sim.step_count(),
-        time: sim.time(),
-        wall_seconds,
-        throughput: (taken * n) as f64 / wall_seconds,
-        state_hash: sim.state_hash(),
-        came_to_rest,
-    })
+
+    /// Make `event` at the step reached.
+    fn event(&mut self, event: Event) -> Result<()> {
+        let result = match event {
+            Event::Log => self.log(),
+            Event::Sample => self.outputs.sample(&mut self.sim),
+            Event::Frame => self.outputs.frame(&mut self.sim),
+            Event::Guards => return self.guards(),
+            Event::Checkpoint => {
+                let keep = self.sim.plan.scenario.output.keep_checkpoints;
+                write_checkpoint(&mut self.sim, &mut self.outputs, self.out, keep, &mut self.last)
+            }
+        };
+        result.map_err(|e| output_failed(e, &self.last))
+    }
+
+    /// Write the log line and move the progress bar; the bed has come to rest when its rms speed
+    /// is below `stop_when_at_rest`.
+    fn log(&mut self) -> Result<()> {
+        let line = self.outputs.log(&mut self.sim)?;
+        let step = self.sim.step_count();
+        let elapsed = self.clock.elapsed().as_secs_f64();
+        let last_step = self.replay_plan.steps;
+        self.bar.set_position(step - self.first_step);
+        self.bar.set_message(format!(
+            "{:.4} s of {:.4} s | {:.3e} particle-steps/s",
+            self.sim.time(),
+            last_step as f64 * self.sim.plan.scenario.time_step,
+            ((step - self.first_step) * self.particles) as f64 / elapsed
+        ));
+        if self
+            .sim
+            .plan
+            .scenario
+            .stop_when_at_rest
+            .is_some_and(|v| line.energy.rms_speed() < v)
+        {
+            self.came_to_rest = true;
+        }
+        Ok(())
+    }
+
+    /// Check the guards; on a failure stop with the instability and the last good state.
+    fn guards(&mut self) -> Result<()> {
+        let guards = self.sim.plan.scenario.guards;
+        if let Err(instability) = self.sim.in_pool(|sim| sim.check_stability(&guards)) {
+            self.bar.finish_and_clear();
+            let good_step = self.good_step;
+            let left = match last_good(self.replay_plan.clone(), &self.last, good_step, self.options.threads, self.out) {
+                Ok(left) => left,
+                Err(e) => format!("the last state that passed the guards (step {good_step}) could not be written: {e:#}"),
+            };
+            return Err(RunStopped::Unstable { instability, left }.into());
+        }
+        self.good_step = self.sim.step_count();
+        Ok(())
+    }
+
+    /// Stop on `signal` with a checkpoint of the state reached.
+    fn interrupted(&mut self, signal: usize) -> anyhow::Error {
+        self.bar.finish_and_clear();
+        let path = self.out.join(CHECKPOINT_FILE);
+        if let Err(e) = write_checkpoint(&mut self.sim, &mut self.outputs, self.out, false, &mut self.last) {
+            return output_failed(e, &self.last);
+        }
+        RunStopped::Interrupted {
+            signal,
+            step: self.sim.step_count(),
+            time: self.sim.time(),
+            checkpoint: path,
+            folder: self.out.to_path_buf(),
+        }
+        .into()
+    }
+
+    /// Close the outputs and write the final checkpoint, which supersedes the last interval one.
+    fn finish(mut self) -> Result<RunSummary> {
+        self.bar.finish_and_clear();
+        let wall_seconds = self.clock.elapsed().as_secs_f64();
+        let taken = self.sim.step_count() - self.first_step;
+        let mut checkpoint = self.sim.checkpoint();
+        let mut progress = self.outputs.progress();
+        progress.came_to_rest = self.came_to_rest;
+        checkpoint.progress = Some(progress);
+        self.outputs.finish().map_err(|e| output_failed(e, &self.last))?;
+        checkpoint
+            .write(&self.out.join(FINAL_CHECKPOINT))
+            .map_err(|e| output_failed(e.into(), &self.last))?;
+        let interval = self.out.join(CHECKPOINT_FILE);
+        remove_if_present(&interval).with_context(|| format!("cannot remove {}", interval.display()))?;
+        Ok(RunSummary {
+            steps: taken,
+            last_step: self.sim.step_count(),
+            time: self.sim.time(),
+            wall_seconds,
+            throughput: (taken * self.particles) as f64 / wall_seconds,
+            state_hash: self.sim.state_hash(),
+            came_to_rest: self.came_to_rest,
+        })
+    }
 }
 
 /// Flush `outputs`, write the state of `sim` with their progress as [`CHECKPOINT_FILE`] (and,

@@ -3,29 +3,31 @@
 //! for checking them against the paper's figures or another code. Besides the paper's fits, a
 //! lift and a torque fit with coefficients of the user's own can be read from RON files
 //! ([`read_lift_fit`], [`read_torque_fit`]) and tabulated as the columns `cl_custom` and
-//! `ct_custom`; [`crate::closure_plot`] draws the same coefficients as figures.
+//! `ct_custom`; [`crate::output::closure_plot`] draws the same coefficients as figures.
 
-use crate::atomic::write_atomic;
-use crate::error::{Problem, ScenarioError};
-use crate::parse::read_ron;
-use crate::plot::PlotError;
+use crate::input::error::{Problem, ScenarioError};
+use crate::input::parse::read_ron;
+use crate::output::atomic::write_atomic;
+use crate::output::plot::PlotError;
+use spheroflow_systems::ForceModels;
 use spheroflow_systems::drag_closure::{DragOptions, Sphericities, di_felice_exponent, holzer_sommerfeld_cd};
-use spheroflow_systems::fitted_range::{FittedRange, SANJEEVI_RANGE, ZASTAWNY_RANGE};
+use spheroflow_systems::fitted_range::FittedRange;
 use spheroflow_systems::lift::LiftClosure;
-use spheroflow_systems::lift_torque_closure::{SanjeeviLift, SanjeeviTorque, ZastawnyLift, ZastawnyTorque};
 use spheroflow_systems::pitching_torque::TorqueClosure;
 use spheroflow_systems::shape::Shape;
 use std::path::{Path, PathBuf};
 
-/// The CSV header without custom fits, one column per number of a row; the columns of custom
-/// fits ([`CUSTOM_LIFT_COLUMN`], [`CUSTOM_TORQUE_COLUMN`]) follow when given. The last two mark
-/// the rows whose Reynolds number lies outside the range the paper's fits were made for
-/// ([`spheroflow_systems::fitted_range`]): 1 extrapolated, 0 inside.
+/// The CSV header without custom fits, one column per number of a row, as the registry's models
+/// make it ([`ClosureGrid::header`]; a test holds the two equal): the conditions, the drag's
+/// columns, then each published fit's coefficients, fit after fit, in the registry's order
+/// ([`ForceModels::closure_columns`]), and for each fit a column that marks the rows whose
+/// Reynolds number lies outside the range it was made for ([`spheroflow_systems::fitted_range`]):
+/// 1 extrapolated, 0 inside. The columns of custom fits ([`CUSTOM_LIFT_COLUMN`],
+/// [`CUSTOM_TORQUE_COLUMN`]) follow when given.
 pub const HEADER: &str = "re,alpha_deg,voidage,phi_perp,phi_par,cd,chi,cl_zastawny,ct_zastawny,cl_sanjeevi,ct_sanjeevi,zastawny_extrapolated,sanjeevi_extrapolated";
 
-/// The fits whose ranges the columns `zastawny_extrapolated` and `sanjeevi_extrapolated` judge
-/// each row's Reynolds number against: 1 where the fit is extrapolated, 0 inside its range.
-const MARKED_FITS: [FittedRange; 2] = [ZASTAWNY_RANGE, SANJEEVI_RANGE];
+/// The columns of the conditions and the drag, before the fits' columns.
+const DRAG_HEADER: &str = "re,alpha_deg,voidage,phi_perp,phi_par,cd,chi";
 
 /// Name of the column of a custom lift fit.
 pub const CUSTOM_LIFT_COLUMN: &str = "cl_custom";
@@ -87,9 +89,12 @@ pub fn read_torque_fit(file: &Path) -> Result<CustomFit<TorqueClosure>, Closures
     })
 }
 
-/// A lift or a torque correlation with its coefficients.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A correlation of one column: a registered model's published fit, or a lift or torque fit
+/// with the user's coefficients.
+#[derive(Clone, Copy, Debug)]
 pub enum Correlation {
+    /// A published fit, as a model of the registry gives it.
+    Published(fn(f64, f64) -> f64),
     /// A lift-coefficient fit.
     Lift(LiftClosure),
     /// A pitching-torque-coefficient fit.
@@ -100,6 +105,7 @@ impl Correlation {
     /// `C_L(Re, α)` or `C_T(Re, α)`, `α` in radians.
     pub fn coefficient(&self, re: f64, alpha: f64) -> f64 {
         match self {
+            Self::Published(coefficient) => coefficient(re, alpha),
             Self::Lift(fit) => fit.coefficient(re, alpha),
             Self::Torque(fit) => fit.coefficient(re, alpha),
         }
@@ -108,6 +114,7 @@ impl Correlation {
     /// The fit's coefficients, in order.
     fn coefficients(&self) -> &[f64] {
         match self {
+            Self::Published(_) => &[],
             Self::Lift(fit) => fit.coefficients(),
             Self::Torque(fit) => fit.coefficients(),
         }
@@ -115,10 +122,14 @@ impl Correlation {
 }
 
 /// One lift or torque column of the table.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Column {
     /// The column's name in the header (`cl_zastawny`, …, `ct_custom`).
     pub name: &'static str,
+    /// The quantity (`lift coefficient C_L`).
+    pub quantity: &'static str,
+    /// The fit's publication and range (for a custom fit, those of its form).
+    pub fit: FittedRange,
     /// Its correlation.
     pub correlation: Correlation,
     /// The file of a custom fit; `None` for the paper's coefficients.
@@ -200,6 +211,7 @@ impl ClosureGrid {
             .filter_map(|c| c.file.clone().map(|file| (file, c.correlation)));
         for (file, correlation) in custom {
             let (option, letter) = match correlation {
+                Correlation::Published(_) => continue,
                 Correlation::Lift(_) => ("--lift-fit", 'b'),
                 Correlation::Torque(_) => ("--torque-fit", 'c'),
             };
@@ -218,29 +230,27 @@ impl ClosureGrid {
         }
     }
 
-    /// The lift and torque columns, in the order of the header: the paper's fits
+    /// The lift and torque columns, in the order of the header: the registry's published fits,
+    /// fit after fit ([`published_fits`]), each fit's columns in the registry's order
     /// (`cl_zastawny`, `ct_zastawny`, `cl_sanjeevi`, `ct_sanjeevi`), then the custom ones given.
     pub fn columns(&self) -> Vec<Column> {
-        let paper = |name, correlation| Column {
-            name,
-            correlation,
-            file: None,
-        };
-        let mut columns = vec![
-            paper("cl_zastawny", Correlation::Lift(LiftClosure::Zastawny(ZastawnyLift::default()))),
-            paper(
-                "ct_zastawny",
-                Correlation::Torque(TorqueClosure::Zastawny(ZastawnyTorque::default())),
-            ),
-            paper("cl_sanjeevi", Correlation::Lift(LiftClosure::Sanjeevi(SanjeeviLift::default()))),
-            paper(
-                "ct_sanjeevi",
-                Correlation::Torque(TorqueClosure::Sanjeevi(SanjeeviTorque::default())),
-            ),
-        ];
+        let registered = ForceModels::closure_columns();
+        let mut columns: Vec<Column> = published_fits()
+            .into_iter()
+            .flat_map(|fit| registered.iter().filter(move |c| c.fit == fit))
+            .map(|c| Column {
+                name: c.name,
+                quantity: c.quantity,
+                fit: c.fit,
+                correlation: Correlation::Published(c.coefficient),
+                file: None,
+            })
+            .collect();
         if let Some(fit) = &self.lift_fit {
             columns.push(Column {
                 name: CUSTOM_LIFT_COLUMN,
+                quantity: "lift coefficient C_L",
+                fit: fit.closure.fitted_range(),
                 correlation: Correlation::Lift(fit.closure),
                 file: Some(fit.file.clone()),
             });
@@ -248,6 +258,8 @@ impl ClosureGrid {
         if let Some(fit) = &self.torque_fit {
             columns.push(Column {
                 name: CUSTOM_TORQUE_COLUMN,
+                quantity: "pitching-torque coefficient C_T",
+                fit: fit.closure.fitted_range(),
                 correlation: Correlation::Torque(fit.closure),
                 file: Some(fit.file.clone()),
             });
@@ -255,14 +267,20 @@ impl ClosureGrid {
         columns
     }
 
-    /// The table's header: [`HEADER`] and the custom fits' columns.
+    /// The table's header: the conditions and the drag, the published fits' columns, a mark of
+    /// extrapolation per fit, and the custom fits' columns ([`HEADER`] without custom fits).
     pub fn header(&self) -> String {
-        let custom = self
-            .columns()
-            .into_iter()
-            .filter(|c| c.file.is_some())
-            .map(|c| format!(",{}", c.name));
-        std::iter::once(HEADER.to_owned()).chain(custom).collect()
+        let columns = self.columns();
+        let (published, custom): (Vec<&Column>, Vec<&Column>) = columns.iter().partition(|c| c.file.is_none());
+        let names = published.iter().map(|c| c.name.to_string());
+        let marks = published_fits().into_iter().map(|fit| format!("{}_extrapolated", fit.key));
+        let custom = custom.iter().map(|c| c.name.to_string());
+        std::iter::once(DRAG_HEADER.to_string())
+            .chain(names)
+            .chain(marks)
+            .chain(custom)
+            .collect::<Vec<_>>()
+            .join(",")
     }
 
     /// The table as CSV text: [`header`](Self::header) and one line per grid point, numbers in
@@ -270,6 +288,8 @@ impl ClosureGrid {
     pub fn csv(&self) -> Result<String, ClosuresError> {
         let shape = self.checked_shape()?;
         let columns = self.columns();
+        let fits = published_fits();
+        let published = columns.iter().filter(|c| c.file.is_none()).count();
         let mut out = format!("{}\n", self.header());
         for &re in &self.reynolds {
             for &alpha_deg in &self.alpha_deg {
@@ -288,9 +308,9 @@ impl ClosureGrid {
                     ];
                     let mut values: Vec<f64> = drag.to_vec();
                     values.extend(columns.iter().map(|c| c.correlation.coefficient(re_c, alpha)));
-                    let marks = MARKED_FITS.map(|fit| if fit.contains(re_c) { 0.0 } else { 1.0 });
-                    // After the paper's four fits, before the custom ones (the header's order).
-                    let at = drag.len() + 4;
+                    let marks = fits.iter().map(|fit| if fit.contains(re_c) { 0.0 } else { 1.0 });
+                    // After the published fits, before the custom ones (the header's order).
+                    let at = drag.len() + published;
                     values.splice(at..at, marks);
                     let row: Vec<String> = values.into_iter().map(|x| x.to_string()).collect();
                     out.push_str(&row.join(","));
@@ -313,5 +333,70 @@ impl ClosureGrid {
             None => print!("{csv}"),
         }
         Ok(self.reynolds.len() * self.alpha_deg.len() * self.voidage.len())
+    }
+}
+
+/// The fits of the registry's closure columns, each once, in the order they first appear.
+pub fn published_fits() -> Vec<FittedRange> {
+    let mut fits: Vec<FittedRange> = Vec::new();
+    for column in ForceModels::closure_columns() {
+        if !fits.contains(&column.fit) {
+            fits.push(column.fit);
+        }
+    }
+    fits
+}
+
+/// `spheroflow closures`: `grid` with the custom fits read from the files `fits` (lift, torque),
+/// the table to `out` or standard output, the figures to `plot`; what was written is said on
+/// standard output, or on standard error when standard output is the table.
+pub fn write_closures(
+    mut grid: ClosureGrid,
+    fits: (Option<&Path>, Option<&Path>),
+    out: Option<&Path>,
+    plot: Option<&Path>,
+) -> anyhow::Result<()> {
+    grid.lift_fit = fits.0.map(read_lift_fit).transpose()?;
+    grid.torque_fit = fits.1.map(read_torque_fit).transpose()?;
+    let rows = grid.emit(out)?;
+    let say = |message: String| {
+        if out.is_some() {
+            println!("{message}")
+        } else {
+            eprintln!("{message}")
+        }
+    };
+    if let Some(file) = out {
+        say(format!("wrote {rows} rows to {}", file.display()));
+    }
+    if let Some(dir) = plot {
+        let files = crate::output::closure_plot::write_figures(&grid, dir)?;
+        say(format!("wrote {} figures to {}", files.len(), dir.display()));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The documented header is the one the registry's models make: a model that adds or moves a
+    /// column changes the table's format, and [`HEADER`] (and the README's description) with it.
+    #[test]
+    fn the_registry_makes_the_documented_header() {
+        let grid = ClosureGrid {
+            length: 0.012,
+            diameter: 0.003,
+            reynolds: vec![100.0],
+            alpha_deg: vec![45.0],
+            voidage: vec![1.0],
+            options: DragOptions::default(),
+            lift_fit: None,
+            torque_fit: None,
+        };
+        assert_eq!(grid.header(), HEADER);
+        let csv = grid.csv().unwrap();
+        let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+        assert_eq!(row.len(), HEADER.split(',').count());
     }
 }

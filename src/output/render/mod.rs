@@ -6,11 +6,11 @@
 pub mod capsules;
 pub mod frames;
 
-use crate::parse::read_scenario;
-use crate::plot::{FONT_FAMILY, font_registered, render as write_picture, scale_colour, tick};
-use crate::run_folder::SCENARIO_FILE;
-use crate::sample::Sample;
-use crate::scenario::ShapeSpec;
+use crate::input::parse::read_scenario;
+use crate::input::scenario::ShapeSpec;
+use crate::output::plot::{FONT_FAMILY, font_registered, render as write_picture, scale_colour, tick};
+use crate::output::sample::Sample;
+use crate::run::run_folder::SCENARIO_FILE;
 use anyhow::{Context, Result, bail};
 use capsules::{Canvas, Capsule, View, line, paint};
 use frames::Moments;

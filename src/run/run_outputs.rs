@@ -4,15 +4,15 @@
 
 use crate::analysis::grid::AnalysisGrid;
 use crate::analysis::run_analysis::{AnalysisOptions, RunAnalysis};
-use crate::atomic::remove_if_present;
-use crate::checkpoint::RunProgress;
-use crate::run_folder::{ANALYSIS_DIR, LOG_FILE, run_name};
-use crate::run_log::{GasLine, LogColumns, LogLine, RunLog};
-use crate::sample::Sample;
-use crate::sample_file::{SAMPLES_FILE, SampleHeader, SampleWriter};
-use crate::simulation::Simulation;
-use crate::validate::{RunPlan, SamplingPlan};
-use crate::vtk::{Collection, gas_vti, particles_vtp};
+use crate::input::validate::{RunPlan, SamplingPlan};
+use crate::output::atomic::remove_if_present;
+use crate::output::run_log::{GasLine, LogColumns, LogLine, RunLog};
+use crate::output::sample::Sample;
+use crate::output::sample_file::{SAMPLES_FILE, SampleHeader, SampleWriter};
+use crate::output::vtk::{Collection, gas_vti, particles_vtp};
+use crate::run::checkpoint::RunProgress;
+use crate::run::run_folder::{ANALYSIS_DIR, LOG_FILE, run_name};
+use crate::run::simulation::Simulation;
 use anyhow::{Context, Result, bail};
 use spheroflow_systems::boundary_half_cells::pressure_drop;
 use spheroflow_systems::contact::ContactResults;

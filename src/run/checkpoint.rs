@@ -9,7 +9,7 @@
 //! of the payload (u32 LE), then the payload (postcard encoding of [`Checkpoint`]).
 
 use crate::analysis::run_analysis::RunAnalysis;
-use crate::atomic::write_atomic_verified;
+use crate::output::atomic::write_atomic_verified;
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 use spheroflow_systems::components::{ContactForce, HydroForce};

@@ -1,0 +1,41 @@
+//! `spheroflow run`: a checked plan run afresh or continued, with a progress bar on a terminal,
+//! stopped with a checkpoint by SIGINT or SIGTERM, and its summary printed.
+
+use super::options::{threads, watch_signals};
+use crate::input::validate::RunPlan;
+use crate::run::resume::resume_point;
+use crate::run::run_loop::{RunOptions, Start, default_output, run_with};
+use anyhow::Result;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// `spheroflow run`: afresh into `out` (default: out/<scenario name>), or continuing the run at
+/// `resume`; SIGINT and SIGTERM stop it with a checkpoint (a second signal ends it at once).
+pub fn run(plan: RunPlan, scenario: &Path, out: Option<PathBuf>, resume: Option<&Path>, threads_requested: Option<usize>) -> Result<()> {
+    let (out, start) = match resume {
+        Some(path) => resume_point(&plan, path)?,
+        None => (out.unwrap_or_else(|| default_output(scenario)), Start::Fresh),
+    };
+    match &start {
+        Start::Resume { checkpoint, path } => eprintln!("continuing from {} (step {})", path.display(), checkpoint.step),
+        Start::Fresh if resume.is_some() => eprintln!("{} holds no checkpoint yet: starting from the beginning", out.display()),
+        Start::Fresh => {}
+    }
+    let options = RunOptions {
+        threads: threads(threads_requested)?,
+        progress: std::io::stderr().is_terminal(),
+        stop: Some(watch_signals()?),
+    };
+    let summary = run_with(plan, &out, &options, start)?;
+    println!(
+        "ran {} steps to t = {:.6} s in {:.1} s ({:.3e} particle-steps/s){}; output in {}",
+        summary.steps,
+        summary.time,
+        summary.wall_seconds,
+        summary.throughput,
+        if summary.came_to_rest { ", bed at rest" } else { "" },
+        out.display()
+    );
+    println!("final state hash {:016x}", summary.state_hash);
+    Ok(())
+}
