@@ -25,7 +25,8 @@ use faer::{ColMut, Side};
 use glam::DVec3;
 use rayon::prelude::*;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::pressure_poisson::{FaceCoefficients, SolveReport, apply, solve};
+use spheroflow_systems::multigrid::FaceCoefficients;
+use spheroflow_systems::pressure_poisson::{SolveReport, apply, solve};
 use std::time::{Duration, Instant};
 
 const TOLERANCE: f64 = 1e-8;

@@ -316,7 +316,7 @@ fn main() -> ExitCode {
             torque_fit,
             plot,
         } => write_closures(
-            spheroflow::commands::closures::ClosureGrid {
+            spheroflow::output::closure_table::ClosureGrid {
                 length,
                 diameter,
                 reynolds: re,

@@ -303,8 +303,8 @@ fn closures(args: &[&str]) -> Output {
 /// The rows of a CSV table as numbers, after checking the header.
 fn rows(csv: &str) -> Vec<Vec<f64>> {
     let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some(spheroflow::commands::closures::HEADER));
-    assert_eq!(spheroflow::commands::closures::HEADER.split(',').count(), 13);
+    assert_eq!(lines.next(), Some(spheroflow::output::closure_table::HEADER));
+    assert_eq!(spheroflow::output::closure_table::HEADER.split(',').count(), 13);
     lines
         .map(|l| l.split(',').map(|x| x.parse().expect("a number")).collect())
         .collect()
@@ -540,7 +540,7 @@ fn custom_fit_columns() {
     let (header, table) = named_table(&String::from_utf8(out.stdout).unwrap());
     assert_eq!(
         header.join(","),
-        format!("{},cl_custom,ct_custom", spheroflow::commands::closures::HEADER)
+        format!("{},cl_custom,ct_custom", spheroflow::output::closure_table::HEADER)
     );
     let (cl, ct) = (column(&header, "cl_custom"), column(&header, "ct_custom"));
     for r in &table {
@@ -638,7 +638,7 @@ fn plot_writes_the_figures() {
     assert!(
         String::from_utf8(out.stdout)
             .unwrap()
-            .starts_with(spheroflow::commands::closures::HEADER)
+            .starts_with(spheroflow::output::closure_table::HEADER)
     );
     let mut names: Vec<String> = std::fs::read_dir(&figures)
         .unwrap()

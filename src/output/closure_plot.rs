@@ -3,7 +3,7 @@
 //! several are given): `cd.png` for the drag and one figure per lift and torque column of the
 //! table (`cl_zastawny.png`, …, `ct_custom.png`), named as the column.
 
-use crate::commands::closures::{ClosureGrid, ClosuresError, Column};
+use crate::output::closure_table::{ClosureGrid, ClosuresError, Column};
 use crate::output::plot::{Curve, LineFamily};
 use spheroflow_systems::drag_closure::{Sphericities, holzer_sommerfeld_cd};
 use spheroflow_systems::shape::Shape;

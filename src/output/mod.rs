@@ -3,6 +3,7 @@
 
 pub mod atomic;
 pub mod closure_plot;
+pub mod closure_table;
 pub mod plot;
 pub mod render;
 pub mod run_log;

@@ -61,9 +61,20 @@
 //! fixed order); nothing is reduced across threads, so the result is bit-identical whatever the
 //! number of threads.
 
-use crate::pressure_poisson::FaceCoefficients;
 use crate::serial_time::on_one_thread;
 use rayon::prelude::*;
+
+/// Face coefficients of `∇·(c ∇)`: `x[f]` on the x-faces (`(nx + 1) ny nz`, x fastest), and
+/// likewise `y`, `z`; the top z-faces carry the Dirichlet coupling to `δp = 0`.
+#[derive(Clone, Debug, Default)]
+pub struct FaceCoefficients {
+    /// On x-faces, already divided by `dx²`.
+    pub x: Vec<f64>,
+    /// On y-faces, already divided by `dy²`.
+    pub y: Vec<f64>,
+    /// On z-faces, already divided by `dz²`.
+    pub z: Vec<f64>,
+}
 
 /// Levels of at most this many cells are not coarsened further but solved exactly (dense Cholesky).
 pub const COARSEST_CELLS: usize = 64;

@@ -12,25 +12,13 @@
 //! threads, so the result does not depend on the number of threads.
 
 use crate::fluid_grid::FluidGrid;
-use crate::multigrid::{self, Multigrid, PARALLEL_CELLS};
+use crate::multigrid::{self, FaceCoefficients, Multigrid, PARALLEL_CELLS};
 use crate::serial_time::on_one_thread;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Cells per chunk of the deterministic reductions.
 const CHUNK: usize = 4096;
-
-/// Face coefficients of `∇·(c ∇)`: `x[f]` on the x-faces (`(nx + 1) ny nz`, x fastest), and
-/// likewise `y`, `z`; the top z-faces carry the Dirichlet coupling to `δp = 0`.
-#[derive(Clone, Debug, Default)]
-pub struct FaceCoefficients {
-    /// On x-faces, already divided by `dx²`.
-    pub x: Vec<f64>,
-    /// On y-faces, already divided by `dy²`.
-    pub y: Vec<f64>,
-    /// On z-faces, already divided by `dz²`.
-    pub z: Vec<f64>,
-}
 
 /// Outcome of a solve.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
