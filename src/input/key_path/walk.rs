@@ -188,53 +188,65 @@ impl<'w, 'de, D: Deserializer<'de>> At<'w, 'de, D> {
     }
 }
 
-/// Methods that take the visitor only.
-macro_rules! plain_methods {
-    ($($method:ident)*) => {$(
+/// Every method of `Deserializer` but `deserialize_struct`, each made by
+/// `$call!(self, visitor, method(arguments))`.
+macro_rules! forwarded_methods {
+    ($call:ident) => {
+        forwarded_methods! {
+            @plain $call: deserialize_any deserialize_bool deserialize_i8 deserialize_i16 deserialize_i32
+            deserialize_i64 deserialize_i128 deserialize_u8 deserialize_u16 deserialize_u32 deserialize_u64
+            deserialize_u128 deserialize_f32 deserialize_f64 deserialize_char deserialize_str
+            deserialize_string deserialize_bytes deserialize_byte_buf deserialize_option deserialize_unit
+            deserialize_seq deserialize_map deserialize_identifier deserialize_ignored_any
+        }
+
+        fn deserialize_unit_struct<V: Visitor<'de>>(self, name: &'static str, visitor: V) -> Result<V::Value, D::Error> {
+            $call!(self, visitor, deserialize_unit_struct(name))
+        }
+
+        fn deserialize_newtype_struct<V: Visitor<'de>>(self, name: &'static str, visitor: V) -> Result<V::Value, D::Error> {
+            $call!(self, visitor, deserialize_newtype_struct(name))
+        }
+
+        fn deserialize_tuple<V: Visitor<'de>>(self, len: usize, visitor: V) -> Result<V::Value, D::Error> {
+            $call!(self, visitor, deserialize_tuple(len))
+        }
+
+        fn deserialize_tuple_struct<V: Visitor<'de>>(self, name: &'static str, len: usize, visitor: V) -> Result<V::Value, D::Error> {
+            $call!(self, visitor, deserialize_tuple_struct(name, len))
+        }
+
+        fn deserialize_enum<V: Visitor<'de>>(
+            self,
+            name: &'static str,
+            variants: &'static [&'static str],
+            visitor: V,
+        ) -> Result<V::Value, D::Error> {
+            $call!(self, visitor, deserialize_enum(name, variants))
+        }
+
+        fn is_human_readable(&self) -> bool {
+            self.de.is_human_readable()
+        }
+    };
+    (@plain $call:ident: $($method:ident)*) => {$(
         fn $method<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, D::Error> {
-            self.go(visitor, |de, v| de.$method(v), |de, v| de.$method(v))
+            $call!(self, visitor, $method())
         }
     )*};
+}
+
+/// A call of [`At`]: through [`At::go`], the same method on the outer text and on the new one.
+macro_rules! walked {
+    ($self:ident, $visitor:ident, $method:ident($($argument:ident),*)) => {
+        $self.go($visitor, |de, v| de.$method($($argument,)* v), |de, v| de.$method($($argument,)* v))
+    };
 }
 
 impl<'w, 'de, D: Deserializer<'de>> Deserializer<'de> for At<'w, 'de, D> {
     type Error = D::Error;
 
-    plain_methods! {
-        deserialize_any deserialize_bool deserialize_i8 deserialize_i16 deserialize_i32 deserialize_i64
-        deserialize_i128 deserialize_u8 deserialize_u16 deserialize_u32 deserialize_u64 deserialize_u128
-        deserialize_f32 deserialize_f64 deserialize_char deserialize_str deserialize_string
-        deserialize_bytes deserialize_byte_buf deserialize_option deserialize_unit deserialize_seq
-        deserialize_map deserialize_identifier deserialize_ignored_any
-    }
-
-    fn deserialize_unit_struct<V: Visitor<'de>>(self, name: &'static str, visitor: V) -> Result<V::Value, D::Error> {
-        self.go(
-            visitor,
-            |de, v| de.deserialize_unit_struct(name, v),
-            |de, v| de.deserialize_unit_struct(name, v),
-        )
-    }
-
-    fn deserialize_newtype_struct<V: Visitor<'de>>(self, name: &'static str, visitor: V) -> Result<V::Value, D::Error> {
-        self.go(
-            visitor,
-            |de, v| de.deserialize_newtype_struct(name, v),
-            |de, v| de.deserialize_newtype_struct(name, v),
-        )
-    }
-
-    fn deserialize_tuple<V: Visitor<'de>>(self, len: usize, visitor: V) -> Result<V::Value, D::Error> {
-        self.go(visitor, |de, v| de.deserialize_tuple(len, v), |de, v| de.deserialize_tuple(len, v))
-    }
-
-    fn deserialize_tuple_struct<V: Visitor<'de>>(self, name: &'static str, len: usize, visitor: V) -> Result<V::Value, D::Error> {
-        self.go(
-            visitor,
-            |de, v| de.deserialize_tuple_struct(name, len, v),
-            |de, v| de.deserialize_tuple_struct(name, len, v),
-        )
-    }
+    forwarded_methods!(walked);
 
     fn deserialize_struct<V: Visitor<'de>>(
         self,
@@ -243,28 +255,7 @@ impl<'w, 'de, D: Deserializer<'de>> Deserializer<'de> for At<'w, 'de, D> {
         visitor: V,
     ) -> Result<V::Value, D::Error> {
         self.walk.has_field(fields)?;
-        self.go(
-            visitor,
-            |de, v| de.deserialize_struct(name, fields, v),
-            |de, v| de.deserialize_struct(name, fields, v),
-        )
-    }
-
-    fn deserialize_enum<V: Visitor<'de>>(
-        self,
-        name: &'static str,
-        variants: &'static [&'static str],
-        visitor: V,
-    ) -> Result<V::Value, D::Error> {
-        self.go(
-            visitor,
-            |de, v| de.deserialize_enum(name, variants, v),
-            |de, v| de.deserialize_enum(name, variants, v),
-        )
-    }
-
-    fn is_human_readable(&self) -> bool {
-        self.de.is_human_readable()
+        walked!(self, visitor, deserialize_struct(name, fields))
     }
 }
 
@@ -294,14 +285,44 @@ struct Track<'w, 'de, V> {
     walk: &'w Walk<'de>,
 }
 
-/// Visits of a value that has no parts.
-macro_rules! leaf_visits {
-    ($($method:ident: $t:ty => $what:literal;)*) => {$(
+/// The visits of a value without parts but text, each made by `$call!(self, method, value,
+/// what)`, where `what` names the value in a refusal; `@each` makes those listed.
+macro_rules! leaf_visit_methods {
+    ($call:ident) => {
+        leaf_visit_methods! {
+            @each $call:
+            visit_bool: bool => "true or false";
+            visit_i8: i8 => "a number";
+            visit_i16: i16 => "a number";
+            visit_i32: i32 => "a number";
+            visit_i64: i64 => "a number";
+            visit_i128: i128 => "a number";
+            visit_u8: u8 => "a number";
+            visit_u16: u16 => "a number";
+            visit_u32: u32 => "a number";
+            visit_u64: u64 => "a number";
+            visit_u128: u128 => "a number";
+            visit_f32: f32 => "a number";
+            visit_f64: f64 => "a number";
+            visit_char: char => "a character";
+            visit_bytes: &[u8] => "bytes";
+            visit_borrowed_bytes: &'de [u8] => "bytes";
+            visit_byte_buf: Vec<u8> => "bytes";
+        }
+    };
+    (@each $call:ident: $($method:ident: $t:ty => $what:literal;)*) => {$(
         fn $method<E: de::Error>(self, v: $t) -> Result<V::Value, E> {
-            self.walk.leaf($what)?;
-            self.visitor.$method(v)
+            $call!(self, $method, v, $what)
         }
     )*};
+}
+
+/// A visit of [`Track`]: refused on the way to a key below it, else passed on.
+macro_rules! tracked {
+    ($self:ident, $method:ident, $v:ident, $what:literal) => {{
+        $self.walk.leaf($what)?;
+        $self.visitor.$method($v)
+    }};
 }
 
 impl<'de, V: Visitor<'de>> Visitor<'de> for Track<'_, 'de, V> {
@@ -311,27 +332,13 @@ impl<'de, V: Visitor<'de>> Visitor<'de> for Track<'_, 'de, V> {
         self.visitor.expecting(f)
     }
 
-    leaf_visits! {
-        visit_bool: bool => "true or false";
-        visit_i8: i8 => "a number";
-        visit_i16: i16 => "a number";
-        visit_i32: i32 => "a number";
-        visit_i64: i64 => "a number";
-        visit_i128: i128 => "a number";
-        visit_u8: u8 => "a number";
-        visit_u16: u16 => "a number";
-        visit_u32: u32 => "a number";
-        visit_u64: u64 => "a number";
-        visit_u128: u128 => "a number";
-        visit_f32: f32 => "a number";
-        visit_f64: f64 => "a number";
-        visit_char: char => "a character";
+    leaf_visit_methods!(tracked);
+
+    leaf_visit_methods! {
+        @each tracked:
         visit_str: &str => "text";
         visit_borrowed_str: &'de str => "text";
         visit_string: String => "text";
-        visit_bytes: &[u8] => "bytes";
-        visit_borrowed_bytes: &'de [u8] => "bytes";
-        visit_byte_buf: Vec<u8> => "bytes";
     }
 
     fn visit_unit<E: de::Error>(self) -> Result<V::Value, E> {
@@ -506,41 +513,17 @@ struct NameOf<'w, 'de, D> {
     walk: &'w Walk<'de>,
 }
 
-/// Methods of [`NameOf`] that take the visitor only.
-macro_rules! naming_methods {
-    ($($method:ident)*) => {$(
-        fn $method<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, D::Error> {
-            self.de.$method(Naming { visitor, walk: self.walk })
-        }
-    )*};
+/// A call of [`NameOf`]: the same method with a [`Naming`] visitor.
+macro_rules! named {
+    ($self:ident, $visitor:ident, $method:ident($($argument:ident),*)) => {
+        $self.de.$method($($argument,)* Naming { visitor: $visitor, walk: $self.walk })
+    };
 }
 
 impl<'de, D: Deserializer<'de>> Deserializer<'de> for NameOf<'_, 'de, D> {
     type Error = D::Error;
 
-    naming_methods! {
-        deserialize_any deserialize_bool deserialize_i8 deserialize_i16 deserialize_i32 deserialize_i64
-        deserialize_i128 deserialize_u8 deserialize_u16 deserialize_u32 deserialize_u64 deserialize_u128
-        deserialize_f32 deserialize_f64 deserialize_char deserialize_str deserialize_string
-        deserialize_bytes deserialize_byte_buf deserialize_option deserialize_unit deserialize_seq
-        deserialize_map deserialize_identifier deserialize_ignored_any
-    }
-
-    fn deserialize_unit_struct<V: Visitor<'de>>(self, name: &'static str, visitor: V) -> Result<V::Value, D::Error> {
-        self.de.deserialize_unit_struct(name, Naming { visitor, walk: self.walk })
-    }
-
-    fn deserialize_newtype_struct<V: Visitor<'de>>(self, name: &'static str, visitor: V) -> Result<V::Value, D::Error> {
-        self.de.deserialize_newtype_struct(name, Naming { visitor, walk: self.walk })
-    }
-
-    fn deserialize_tuple<V: Visitor<'de>>(self, len: usize, visitor: V) -> Result<V::Value, D::Error> {
-        self.de.deserialize_tuple(len, Naming { visitor, walk: self.walk })
-    }
-
-    fn deserialize_tuple_struct<V: Visitor<'de>>(self, name: &'static str, len: usize, visitor: V) -> Result<V::Value, D::Error> {
-        self.de.deserialize_tuple_struct(name, len, Naming { visitor, walk: self.walk })
-    }
+    forwarded_methods!(named);
 
     fn deserialize_struct<V: Visitor<'de>>(
         self,
@@ -548,20 +531,7 @@ impl<'de, D: Deserializer<'de>> Deserializer<'de> for NameOf<'_, 'de, D> {
         fields: &'static [&'static str],
         visitor: V,
     ) -> Result<V::Value, D::Error> {
-        self.de.deserialize_struct(name, fields, Naming { visitor, walk: self.walk })
-    }
-
-    fn deserialize_enum<V: Visitor<'de>>(
-        self,
-        name: &'static str,
-        variants: &'static [&'static str],
-        visitor: V,
-    ) -> Result<V::Value, D::Error> {
-        self.de.deserialize_enum(name, variants, Naming { visitor, walk: self.walk })
-    }
-
-    fn is_human_readable(&self) -> bool {
-        self.de.is_human_readable()
+        named!(self, visitor, deserialize_struct(name, fields))
     }
 }
 
@@ -577,13 +547,11 @@ impl<'de, V> Naming<'_, 'de, V> {
     }
 }
 
-/// Visits passed on unchanged.
-macro_rules! passed_visits {
-    ($($method:ident: $t:ty;)*) => {$(
-        fn $method<E: de::Error>(self, v: $t) -> Result<V::Value, E> {
-            self.visitor.$method(v)
-        }
-    )*};
+/// A visit of [`Naming`] passed on unchanged.
+macro_rules! passed {
+    ($self:ident, $method:ident, $v:ident, $what:literal) => {
+        $self.visitor.$method($v)
+    };
 }
 
 impl<'de, V: Visitor<'de>> Visitor<'de> for Naming<'_, 'de, V> {
@@ -593,25 +561,7 @@ impl<'de, V: Visitor<'de>> Visitor<'de> for Naming<'_, 'de, V> {
         self.visitor.expecting(f)
     }
 
-    passed_visits! {
-        visit_bool: bool;
-        visit_i8: i8;
-        visit_i16: i16;
-        visit_i32: i32;
-        visit_i64: i64;
-        visit_i128: i128;
-        visit_u8: u8;
-        visit_u16: u16;
-        visit_u32: u32;
-        visit_u64: u64;
-        visit_u128: u128;
-        visit_f32: f32;
-        visit_f64: f64;
-        visit_char: char;
-        visit_bytes: &[u8];
-        visit_borrowed_bytes: &'de [u8];
-        visit_byte_buf: Vec<u8>;
-    }
+    leaf_visit_methods!(passed);
 
     fn visit_str<E: de::Error>(self, v: &str) -> Result<V::Value, E> {
         self.name(v);
