@@ -9,8 +9,11 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::gas_fields::{GasFields, GasNumerics, GasSettings};
-use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, Production, TurbulenceFields, advance_turbulence};
+use spheroflow_systems::gas_fields::GasFields;
+use spheroflow_systems::gas_settings::{GasNumerics, GasSettings};
+use spheroflow_systems::k_epsilon::{KEpsilonConstants, KEpsilonSettings, Production};
+use spheroflow_systems::turbulence::advance_turbulence;
+use spheroflow_systems::turbulence_fields::TurbulenceFields;
 use spheroflow_systems::vans::advance_gas;
 use std::time::Duration;
 

@@ -43,7 +43,8 @@ use spheroflow::input::parse::parse_scenario;
 use spheroflow::input::validate::validate;
 use spheroflow::run::simulation::{ParticleInit, Simulation};
 use spheroflow_systems::boundary_half_cells::{self, pressure_drop};
-use spheroflow_systems::gas_fields::{GasFields, GasSettings};
+use spheroflow_systems::gas_fields::GasFields;
+use spheroflow_systems::gas_settings::GasSettings;
 use std::path::Path;
 
 const BED: &str = r#"

@@ -14,7 +14,8 @@
 use glam::DVec3;
 use spheroflow_systems::convection::Convection;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::gas_fields::{GasFields, GasNumerics, GasSettings};
+use spheroflow_systems::gas_fields::GasFields;
+use spheroflow_systems::gas_settings::{GasNumerics, GasSettings};
 use spheroflow_systems::vans::advance_gas;
 use std::f64::consts::PI;
 

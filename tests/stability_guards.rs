@@ -20,11 +20,12 @@ use spheroflow::run::checkpoint::Checkpoint;
 use spheroflow::run::simulation::{ParticleInit, Simulation};
 use spheroflow_systems::components::{ContactForce, Pose, Velocity};
 use spheroflow_systems::convection::Convection;
-use spheroflow_systems::gas_fields::{GasFields, GasSettings};
+use spheroflow_systems::gas_fields::GasFields;
+use spheroflow_systems::gas_settings::GasSettings;
+use spheroflow_systems::k_epsilon::Turbulence;
 use spheroflow_systems::pressure_poisson::SolveReport;
 use spheroflow_systems::stability::GuardSpec;
 use spheroflow_systems::stability::{Failure, GasQuantity, Instability, OverlapPartner, ParticleQuantity};
-use spheroflow_systems::turbulence::Turbulence;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -7,12 +7,12 @@ use serde::{Deserialize, Serialize};
 use spheroflow_systems::ForceModels;
 use spheroflow_systems::contact_law::{NormalDamping, RollingModel, RollingRadius};
 use spheroflow_systems::convection::Convection;
-use spheroflow_systems::gas_fields::{BoundaryHalfCells, ConvectionForm, DistributorShear, ViscousStress};
+use spheroflow_systems::gas_settings::{BoundaryHalfCells, ConvectionForm, DistributorShear, ViscousStress};
 use spheroflow_systems::hydrodynamics::CouplingMode;
 use spheroflow_systems::interpolation::GasInterpolation;
+use spheroflow_systems::k_epsilon::{KEpsilonConstants, Production, Turbulence};
 use spheroflow_systems::schedule::Motion;
 use spheroflow_systems::stability::GuardSpec;
-use spheroflow_systems::turbulence::{KEpsilonConstants, Production, Turbulence};
 use spheroflow_systems::void_fraction::{DEFAULT_VOID_FLOOR, VoidFractionMethod};
 use std::path::PathBuf;
 

@@ -12,11 +12,11 @@ use spheroflow_systems::contact_law::ContactLaw;
 use spheroflow_systems::convection::Convection;
 use spheroflow_systems::domain::Domain;
 use spheroflow_systems::fluid_grid::FluidGrid;
-use spheroflow_systems::gas_fields::{GasNumerics, GasSettings};
+use spheroflow_systems::gas_settings::{GasNumerics, GasSettings};
 use spheroflow_systems::hydrodynamics::Coupling;
+use spheroflow_systems::k_epsilon::{KEpsilonConstants, KEpsilonSettings, Turbulence};
 use spheroflow_systems::shape::{MassProperties, Shape};
 use spheroflow_systems::stability::GuardSpec;
-use spheroflow_systems::turbulence::{KEpsilonConstants, KEpsilonSettings, Turbulence};
 use spheroflow_systems::void_fraction::VoidFractionMethod;
 use std::path::{Path, PathBuf};
 

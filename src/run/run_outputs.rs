@@ -17,7 +17,8 @@ use anyhow::{Context, Result, bail};
 use spheroflow_systems::boundary_half_cells::pressure_drop;
 use spheroflow_systems::contact::ContactResults;
 use spheroflow_systems::fitted_range::particle_reynolds;
-use spheroflow_systems::gas_fields::{GasFields, GasSettings};
+use spheroflow_systems::gas_fields::GasFields;
+use spheroflow_systems::gas_settings::GasSettings;
 use spheroflow_systems::neighbours::NeighbourList;
 use std::path::{Path, PathBuf};
 

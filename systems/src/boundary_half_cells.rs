@@ -29,7 +29,8 @@
 //! halves.
 
 use crate::conservative_convection::centre_momentum_flux;
-use crate::gas_fields::{BoundaryHalfCells, ConvectionForm, GasFields, GasSettings};
+use crate::gas_fields::GasFields;
+use crate::gas_settings::{BoundaryHalfCells, ConvectionForm, GasSettings};
 use glam::DVec3;
 
 /// Pressure on the boundary face of cell `cell` on side `side` (−1 below, +1 above) of axis
@@ -127,7 +128,7 @@ pub fn pressure_drop(fields: &GasFields, settings: &GasSettings) -> f64 {
 mod tests {
     use super::*;
     use crate::fluid_grid::FluidGrid;
-    use crate::gas_fields::GasNumerics;
+    use crate::gas_settings::GasNumerics;
     use crate::vans::advance_gas;
 
     fn settings(boundary_half_cells: BoundaryHalfCells) -> GasSettings {

@@ -26,8 +26,8 @@
 //! - the outlet carries out what reaches it (zero gradient).
 
 use crate::face_stencil::FaceStencil;
-use crate::gas_fields::{GasFields, GasSettings};
-
+use crate::gas_fields::GasFields;
+use crate::gas_settings::GasSettings;
 /// `ρ [u_a (εⁿ⁺¹ − εⁿ)/Δt + Σ_b (F_b⁺ − F_b⁻)/h_b]` on the face of `st` (module docs), the term
 /// the predictor takes in place of `ρ ε (u·∇)u_a`.
 pub(crate) fn conservative_convection(fields: &GasFields, s: &GasSettings, st: &FaceStencil) -> f64 {
@@ -111,7 +111,7 @@ pub fn centre_momentum_flux(fields: &GasFields, s: &GasSettings, a: usize, c: [u
 mod tests {
     use super::*;
     use crate::convection::Convection;
-    use crate::gas_fields::{ConvectionForm, GasNumerics};
+    use crate::gas_settings::{ConvectionForm, GasNumerics};
     use crate::manufactured::{
         compact_velocity, interior_faces, interior_stencil, sampled_gas, velocity, velocity_gradient, void, void_gradient,
     };

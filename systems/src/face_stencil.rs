@@ -2,7 +2,6 @@
 //! read ([`crate::vans`], [`crate::viscous_stress`], [`crate::conservative_convection`]).
 
 use crate::gas_fields::GasFields;
-
 /// The stencil of the face `idx` of velocity component `a`: the face's own value, its neighbours
 /// along each axis `b` (below and above, ghost values beyond a boundary), the faces two steps
 /// away where they lie in the grid (the far points of the second-order schemes), and the two

@@ -12,7 +12,8 @@
 //! the share of particles outside each active fit.
 
 use crate::components::{Pose, Velocity};
-use crate::gas_fields::{GasFields, GasSettings};
+use crate::gas_fields::GasFields;
+use crate::gas_settings::GasSettings;
 use crate::hydrodynamics::{Coupling, LocalGas, SlipState};
 use crate::shape::Shape;
 use bevy_ecs::prelude::*;

@@ -9,7 +9,8 @@
 use crate::boundary_half_cells;
 use crate::components::{HydroForce, Pose, Velocity};
 use crate::drag_closure::{DragOptions, GasProperties, ReynoldsConvention, ShapeDrag, incidence_angle, reynolds_number};
-use crate::gas_fields::{GasFields, GasSettings, MomentumExchange};
+use crate::gas_fields::{GasFields, MomentumExchange};
+use crate::gas_settings::GasSettings;
 use crate::interpolation::{GasInterpolation, Reading};
 use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::serial_time::on_one_thread;

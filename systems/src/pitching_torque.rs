@@ -11,7 +11,7 @@ use crate::components::{HydroForce, Pose};
 use crate::drag_closure::{GasProperties, ReynoldsConvention};
 use crate::fitted_range::{FittedRange, SANJEEVI_RANGE, ZASTAWNY_RANGE};
 use crate::force_model::{ClosureColumn, ForceModel, Refusal, finite_coefficients};
-use crate::gas_fields::GasSettings;
+use crate::gas_settings::GasSettings;
 use crate::hydrodynamics::SlipState;
 use crate::lift_torque_closure::{OrientationFit, SanjeeviTorque, ZastawnyTorque, pitching_torque};
 use crate::particle_arrays::PARTICLE_CHUNK;

@@ -14,7 +14,8 @@
 use crate::components::{HydroForce, Velocity};
 use crate::drag_closure::GasProperties;
 use crate::force_model::{ForceModel, Refusal, finite_coefficients};
-use crate::gas_fields::{GasFields, GasSettings};
+use crate::gas_fields::GasFields;
+use crate::gas_settings::GasSettings;
 use crate::hydrodynamics::SlipState;
 use crate::lift_torque_closure::coefficient_list;
 use crate::particle_arrays::PARTICLE_CHUNK;

@@ -24,7 +24,8 @@
 use crate::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
 use crate::contact::{ContactResults, OverlapContact};
 use crate::domain::Domain;
-use crate::gas_fields::{GasFields, GasSettings};
+use crate::gas_fields::GasFields;
+use crate::gas_settings::GasSettings;
 use crate::neighbours::NeighbourList;
 use crate::particle_arrays::ParticleArrays;
 use crate::particle_arrays::publish_state;

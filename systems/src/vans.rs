@@ -33,7 +33,8 @@ use crate::conservative_convection::conservative_convection;
 use crate::convection::Convection;
 use crate::face_stencil::FaceStencil;
 use crate::fluid_grid::FluidGrid;
-use crate::gas_fields::{ConvectionForm, GasFields, GasSettings};
+use crate::gas_fields::GasFields;
+use crate::gas_settings::{ConvectionForm, GasSettings};
 use crate::multigrid::FaceCoefficients;
 use crate::pressure_poisson::{SolveReport, solve};
 use crate::serial_time::on_one_thread;
@@ -287,7 +288,7 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
 mod tests {
     use super::*;
     use crate::convection::Convection;
-    use crate::gas_fields::{DistributorShear, GasNumerics, ViscousStress};
+    use crate::gas_settings::{DistributorShear, GasNumerics, ViscousStress};
     use glam::DVec3;
     use std::f64::consts::PI;
 
@@ -385,7 +386,8 @@ mod tests {
     /// extra terms vanish.
     #[test]
     fn distributor_shear_is_the_wall_functions_or_the_inflows() {
-        use crate::turbulence::{KEpsilonConstants, TurbulenceFields};
+        use crate::k_epsilon::KEpsilonConstants;
+        use crate::turbulence_fields::TurbulenceFields;
         let grid = FluidGrid {
             origin: DVec3::ZERO,
             spacing: DVec3::splat(0.015),

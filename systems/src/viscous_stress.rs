@@ -24,9 +24,9 @@
 //! `∂_z` terms.
 
 use crate::face_stencil::FaceStencil;
-use crate::gas_fields::{DistributorShear, GasFields, GasSettings, ViscousStress};
-use crate::turbulence::TurbulenceFields;
-
+use crate::gas_fields::GasFields;
+use crate::gas_settings::{DistributorShear, GasSettings, ViscousStress};
+use crate::turbulence_fields::TurbulenceFields;
 /// The viscous force density on the gas (N/m³) on the face of `stencil`, in the form
 /// [`GasSettings::viscous_stress`] chooses.
 pub(crate) fn viscous_force(fields: &GasFields, s: &GasSettings, stencil: &FaceStencil) -> f64 {
@@ -151,11 +151,12 @@ fn eddy_face_viscosity(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gas_fields::GasNumerics;
+    use crate::gas_settings::GasNumerics;
+    use crate::k_epsilon::KEpsilonConstants;
     use crate::manufactured::{
         compact_velocity, interior_faces, interior_stencil, sampled_gas, velocity, velocity_gradient, void, void_gradient,
     };
-    use crate::turbulence::{KEpsilonConstants, TurbulenceFields};
+    use crate::turbulence_fields::TurbulenceFields;
     use glam::DVec3;
 
     fn settings(viscous_stress: ViscousStress) -> GasSettings {

@@ -17,7 +17,7 @@
 //! At `y* = 11.225` the two branches of `U⁺` differ by 2 % with κ = 0.41, E = 9.8 (the switch is
 //! the crossing for κ = 0.4187, E = 9.793); the switch is kept at the customary value.
 
-use crate::turbulence::KEpsilonConstants;
+use crate::k_epsilon::KEpsilonConstants;
 
 /// The log law at one near-wall cell centre.
 #[derive(Clone, Copy, Debug, PartialEq)]

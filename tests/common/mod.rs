@@ -8,7 +8,6 @@
 //! change of the gas's own momentum.
 
 use spheroflow_systems::gas_fields::GasFields;
-
 /// The distributor pressure `p_in`, extrapolated half a cell down from the means of the two
 /// lowest layers, and a bound on that extrapolation's error: half a cell times the change of the
 /// layer-mean gradient between the first two faces (Pa).
