@@ -220,19 +220,12 @@ pub fn differences<T: Serialize>(a: &T, b: &T) -> Vec<KeyPath> {
         .map(|(path, _)| path.clone())
         .collect();
     differing.extend(b.iter().filter(|(path, _)| !in_a.contains(path)).map(|(path, _)| path.clone()));
-    let outermost: Vec<Vec<Step>> = differing
+    // Each path is one leaf entry (`leaves` joins the parts at one path), so no key repeats.
+    differing
         .iter()
         .filter(|path| !differing.iter().any(|other| other.len() < path.len() && path.starts_with(other)))
-        .cloned()
-        .collect();
-    let mut keys: Vec<KeyPath> = Vec::new();
-    for path in outermost {
-        let key = KeyPath(path);
-        if !keys.contains(&key) {
-            keys.push(key);
-        }
-    }
-    keys
+        .map(|path| KeyPath(path.clone()))
+        .collect()
 }
 
 #[cfg(test)]
