@@ -237,7 +237,9 @@ impl<'a> Running<'a> {
                 }
                 let n = sim.particle_count();
                 let mut outputs = RunOutputs::create(out, &sim.plan, n)?;
-                outputs.sample(&mut sim)?;
+                if cadence.due(Event::Sample, sim.step_count(), false) {
+                    outputs.sample(&mut sim)?;
+                }
                 if cadence.has_frames() {
                     outputs.frame(&mut sim)?;
                 }

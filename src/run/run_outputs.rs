@@ -28,7 +28,7 @@ pub struct RunOutputs {
     log: RunLog,
     frames: Collection,
     gas_frames: Collection,
-    samples: Option<(SamplingPlan, SampleWriter)>,
+    samples: Option<SampleWriter>,
     analysis: Option<RunAnalysis>,
 }
 
@@ -44,7 +44,7 @@ impl RunOutputs {
         let analysis = new_analysis(plan)?;
         let samples = plan
             .sampling
-            .map(|s| SampleWriter::create(&samples_path, sample_header(plan, s, particles)).map(|writer| (s, writer)))
+            .map(|s| SampleWriter::create(&samples_path, sample_header(plan, s, particles)))
             .transpose()?;
         Ok(Self {
             out: out.to_path_buf(),
@@ -73,7 +73,7 @@ impl RunOutputs {
             .sampling
             .map(|s| {
                 let header = sample_header(plan, s, particles);
-                SampleWriter::resume(&out.join(SAMPLES_FILE), header, progress.samples as usize).map(|writer| (s, writer))
+                SampleWriter::resume(&out.join(SAMPLES_FILE), header, progress.samples as usize)
             })
             .transpose()?;
         let log_path = out.join(LOG_FILE);
@@ -93,7 +93,7 @@ impl RunOutputs {
             log_bytes: self.log.length(),
             particle_frames: self.frames.frames().to_vec(),
             gas_frames: self.gas_frames.frames().to_vec(),
-            samples: self.samples.as_ref().map_or(0, |(_, w)| w.records() as u64),
+            samples: self.samples.as_ref().map_or(0, |w| w.records() as u64),
             analysis: self.analysis.clone(),
             came_to_rest: false,
         }
@@ -103,7 +103,7 @@ impl RunOutputs {
     /// counts more than the disk holds.
     pub fn sync(&mut self) -> Result<()> {
         self.log.sync().with_context(|| format!("cannot write {LOG_FILE}"))?;
-        if let Some((_, writer)) = &mut self.samples {
+        if let Some(writer) = &mut self.samples {
             writer.sync()?;
         }
         Ok(())
@@ -116,11 +116,10 @@ impl RunOutputs {
         Ok(line)
     }
 
-    /// Sample the bed when its step is a sampling step, and feed the analyses.
+    /// Sample the bed and feed the analyses, when the run samples it; the run loop's
+    /// [`Cadence`](crate::run::cadence::Cadence) says at which steps.
     pub fn sample(&mut self, sim: &mut Simulation) -> Result<()> {
-        if let Some((s, writer)) = &mut self.samples
-            && s.samples_at(sim.step_count())
-        {
+        if let Some(writer) = &mut self.samples {
             let sample = Sample::take(sim);
             writer.append(&sample)?;
             if let Some(analysis) = &mut self.analysis {
@@ -150,7 +149,7 @@ impl RunOutputs {
     /// Close the samples and write the analyses made as the run sampled.
     pub fn finish(self) -> Result<()> {
         self.log.sync().with_context(|| format!("cannot write {LOG_FILE}"))?;
-        if let Some((_, writer)) = self.samples {
+        if let Some(writer) = self.samples {
             writer.finish()?;
         }
         if let Some(analysis) = &self.analysis {
