@@ -10,6 +10,7 @@
 
 use crate::contact_law::{ContactHistory, ContactLaw, PairLaw};
 use crate::domain::{Domain, Wall};
+use crate::grouping::split_by;
 use crate::lanes::{Lanes, Real, V3, block};
 use crate::neighbours::{NeighbourList, ParticlePair, WallHistory};
 use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays, ParticleGeometry, ParticleLoad, ParticleMotion, UniformParticles};
@@ -525,17 +526,6 @@ fn prefetch<T>(value: &T) {
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = value;
-}
-
-/// Split `items` into consecutive pieces of the given lengths.
-fn split_by<T>(mut items: &mut [T], lengths: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
-    lengths
-        .map(|len| {
-            let (head, tail) = std::mem::take(&mut items).split_at_mut(len);
-            items = tail;
-            head
-        })
-        .collect()
 }
 
 /// Evaluate all listed contacts and write each particle's total into its place in the arrays.

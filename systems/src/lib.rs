@@ -23,6 +23,7 @@ pub mod force_model;
 pub mod free_rotor;
 pub mod gas_fields;
 pub mod gas_settings;
+pub mod grouping;
 pub mod hydrodynamics;
 pub mod integrate;
 pub mod interpolation;

@@ -14,10 +14,10 @@
 
 use crate::contact_law::ContactHistory;
 use crate::domain::{Domain, Wall};
+use crate::grouping::{exclusive_scan, group, group_offsets, split_by};
 use crate::lanes::{Lanes, Real, V3, block};
 use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays, ParticleGeometry};
 use crate::segment::closest_points_of;
-use crate::serial_time::on_one_thread;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -28,6 +28,12 @@ const MAX_CELLS_PER_PARTICLE: usize = 8;
 
 /// Particles handled by one parallel task of the list build.
 const BUILD_CHUNK: usize = 512;
+
+/// A particle pair whose history is carried across a rebuild.
+type CarriedPair = (ParticlePair, ContactHistory);
+
+/// A particle–wall pair whose history is carried across a rebuild.
+type CarriedWall = (WallPair, WallHistory);
 
 /// A listed particle pair, `first < second`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
@@ -134,7 +140,7 @@ impl NeighbourList {
         let grid = CellGrid::new(domain, reach, n);
         let (cell_of, cell_start, permutation) = bin(&arrays.geometry, &grid);
         // Renumber in cell order: new index k is old index permutation[k].
-        let (old_pairs, old_history, old_walls, old_wall_history) = if same_particles {
+        let (old_pairs, old_walls) = if same_particles {
             self.renumbered_history(&permutation)
         } else {
             Default::default()
@@ -145,7 +151,7 @@ impl NeighbourList {
             .with_min_len(PARTICLE_CHUNK)
             .map(|&p| cell_of[p as usize])
             .collect();
-        let old_offsets = on_one_thread(|| offsets(n, old_pairs.iter().map(|p| p.first)));
+        let old_offsets = group_offsets(&old_pairs, n, |(p, _)| p.first);
         let states = &arrays.geometry[..];
 
         // A bed of equal particles tests centres against one reach, from the centres alone.
@@ -164,66 +170,82 @@ impl NeighbourList {
                 range: u.radius + u.radius + self.skin + u.half_shaft + u.half_shaft,
             }),
         };
-        let chunks: Vec<(Vec<ParticlePair>, Vec<ContactHistory>)> = (0..n.div_ceil(BUILD_CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let mut pairs = Vec::new();
-                let mut history = Vec::new();
+        // First the partners of each particle, chunk by chunk, and how many each has: four bytes
+        // a pair. Besides the carried histories, the new list (in the old one's storage) is then
+        // the only full list held.
+        let mut counts = vec![0u32; n];
+        let partners: Vec<Vec<u32>> = counts
+            .par_chunks_mut(BUILD_CHUNK)
+            .enumerate()
+            .map(|(c, counts)| {
                 let mut partners = Vec::new();
                 let mut near = Vec::new();
-                for i in c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n) {
-                    partners.clear();
+                for (k, count) in counts.iter_mut().enumerate() {
+                    let i = c * BUILD_CHUNK + k;
+                    let before = partners.len();
                     search.partners(i, cell_of[i], &mut near, &mut partners);
-                    // The old pairs of i and its partners are both sorted by the second particle:
-                    // one merge carries the histories over.
-                    let range = old_offsets[i] as usize..old_offsets[i + 1] as usize;
-                    let (old, old_h) = (&old_pairs[range.clone()], &old_history[range]);
-                    let mut o = 0;
-                    for &j in &partners {
-                        while o < old.len() && old[o].second < j {
-                            o += 1;
-                        }
-                        let carried = if o < old.len() && old[o].second == j {
-                            old_h[o]
-                        } else {
-                            ContactHistory::default()
-                        };
-                        pairs.push(ParticlePair {
-                            first: i as u32,
-                            second: j,
-                        });
-                        history.push(carried);
-                    }
+                    *count = (partners.len() - before) as u32;
                 }
-                (pairs, history)
+                partners
             })
             .collect();
-        on_one_thread(|| {
-            self.pairs.clear();
-            self.pair_history.clear();
-            for (pairs, history) in chunks {
-                self.pairs.extend(pairs);
-                self.pair_history.extend(history);
-            }
-            self.first_offsets = offsets(n, self.pairs.iter().map(|p| p.first));
-            self.index_second_roles(n);
-        });
-        self.rebuild_walls(states, domain, &old_walls, &old_wall_history);
-        self.reference_position = states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.position).collect();
-        self.reference_axis = states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.axis).collect();
+        self.first_offsets = exclusive_scan(&counts);
+        drop(counts);
+        // Then the list in the old one's place, each chunk writing its own pairs.
+        let total = self.first_offsets[n] as usize;
+        self.pairs.clear();
+        self.pairs
+            .par_extend(rayon::iter::repeat_n(ParticlePair { first: 0, second: 0 }, total));
+        self.pair_history.clear();
+        self.pair_history
+            .par_extend(rayon::iter::repeat_n(ContactHistory::default(), total));
+        let first_offsets = &self.first_offsets;
+        let lengths =
+            || (0..partners.len()).map(|c| (first_offsets[((c + 1) * BUILD_CHUNK).min(n)] - first_offsets[c * BUILD_CHUNK]) as usize);
+        let pair_chunks = split_by(&mut self.pairs, lengths());
+        let history_chunks = split_by(&mut self.pair_history, lengths());
+        (partners, pair_chunks, history_chunks)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(c, (partners, pairs, history))| {
+                let mut at = 0;
+                for i in c * BUILD_CHUNK..((c + 1) * BUILD_CHUNK).min(n) {
+                    let mine = &partners[at..at + (first_offsets[i + 1] - first_offsets[i]) as usize];
+                    // The old pairs of i and its partners are both sorted by the second
+                    // particle: one merge carries the histories over.
+                    let old = &old_pairs[old_offsets[i] as usize..old_offsets[i + 1] as usize];
+                    let mut o = 0;
+                    for (k, &j) in mine.iter().enumerate() {
+                        while o < old.len() && old[o].0.second < j {
+                            o += 1;
+                        }
+                        pairs[at + k] = ParticlePair {
+                            first: i as u32,
+                            second: j,
+                        };
+                        if o < old.len() && old[o].0.second == j {
+                            history[at + k] = old[o].1;
+                        }
+                    }
+                    at += mine.len();
+                }
+            });
+        (self.second_offsets, self.second_pairs) = group(&self.pairs, n, |p| p.second);
+        self.rebuild_walls(states, domain, &old_walls);
+        self.reference_position.clear();
+        self.reference_position
+            .par_extend(states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.position));
+        self.reference_axis.clear();
+        self.reference_axis
+            .par_extend(states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.axis));
         self.builds += 1;
     }
 
-    /// The non-zero histories, renumbered so that old index `permutation[k]` becomes `k`, sorted.
-    fn renumbered_history(&self, permutation: &[u32]) -> (Vec<ParticlePair>, Vec<ContactHistory>, Vec<WallPair>, Vec<WallHistory>) {
-        let inverse = on_one_thread(|| {
-            let mut inverse = vec![0u32; permutation.len()];
-            for (k, &p) in permutation.iter().enumerate() {
-                inverse[p as usize] = k as u32;
-            }
-            inverse
-        });
-        let mut pairs: Vec<(ParticlePair, ContactHistory)> = self
+    /// The non-zero histories with their pairs, renumbered so that old index `permutation[k]`
+    /// becomes `k`, sorted.
+    fn renumbered_history(&self, permutation: &[u32]) -> (Vec<CarriedPair>, Vec<CarriedWall>) {
+        let (_, inverse) = group(permutation, permutation.len(), |&p| p);
+        let mut pairs: Vec<CarriedPair> = self
             .pairs
             .par_iter()
             .zip(&self.pair_history)
@@ -240,7 +262,7 @@ impl NeighbourList {
             })
             .collect();
         pairs.par_sort_unstable_by_key(|(p, _)| *p);
-        let mut walls: Vec<(WallPair, WallHistory)> = self
+        let mut walls: Vec<CarriedWall> = self
             .wall_pairs
             .par_iter()
             .zip(&self.wall_history)
@@ -256,37 +278,15 @@ impl NeighbourList {
             })
             .collect();
         walls.par_sort_unstable_by_key(|(p, _)| *p);
-        let (pairs, history) = pairs.into_par_iter().unzip();
-        let (walls, wall_history) = walls.into_par_iter().unzip();
-        (pairs, history, walls, wall_history)
-    }
-
-    /// Build the grouping of pairs by their second particle.
-    fn index_second_roles(&mut self, n: usize) {
-        self.second_offsets.clear();
-        self.second_offsets.resize(n + 1, 0);
-        for p in &self.pairs {
-            self.second_offsets[p.second as usize + 1] += 1;
-        }
-        for i in 0..n {
-            self.second_offsets[i + 1] += self.second_offsets[i];
-        }
-        let mut fill = self.second_offsets.clone();
-        self.second_pairs.clear();
-        self.second_pairs.resize(self.pairs.len(), 0);
-        for (k, p) in self.pairs.iter().enumerate() {
-            let slot = &mut fill[p.second as usize];
-            self.second_pairs[*slot as usize] = k as u32;
-            *slot += 1;
-        }
+        (pairs, walls)
     }
 
     /// List the walls within `R + skin` of either end sphere of each particle, carrying over the
     /// (renumbered, sorted) old wall histories.
-    fn rebuild_walls(&mut self, states: &[ParticleGeometry], domain: &Domain, old_pairs: &[WallPair], old_history: &[WallHistory]) {
+    fn rebuild_walls(&mut self, states: &[ParticleGeometry], domain: &Domain, old: &[CarriedWall]) {
         let walls = domain.walls();
         let skin = self.skin;
-        let chunks: Vec<Vec<(WallPair, WallHistory)>> = states
+        let chunks: Vec<Vec<CarriedWall>> = states
             .par_chunks(BUILD_CHUNK)
             .enumerate()
             .map(|(c, chunk)| {
@@ -298,7 +298,7 @@ impl NeighbourList {
                                 particle: (c * BUILD_CHUNK + k) as u32,
                                 wall: w as u8,
                             };
-                            let carried = old_pairs.binary_search(&pair).map(|k| old_history[k]).unwrap_or_default();
+                            let carried = old.binary_search_by_key(&pair, |(p, _)| *p).map(|k| old[k].1).unwrap_or_default();
                             listed.push((pair, carried));
                         }
                     }
@@ -306,15 +306,26 @@ impl NeighbourList {
                 listed
             })
             .collect();
-        on_one_thread(|| {
-            self.wall_pairs.clear();
-            self.wall_history.clear();
-            for (pair, history) in chunks.into_iter().flatten() {
-                self.wall_pairs.push(pair);
-                self.wall_history.push(history);
-            }
-            self.wall_offsets = offsets(states.len(), self.wall_pairs.iter().map(|p| p.particle));
-        });
+        let total = chunks.iter().map(Vec::len).sum();
+        self.wall_pairs.clear();
+        self.wall_pairs
+            .par_extend(rayon::iter::repeat_n(WallPair { particle: 0, wall: 0 }, total));
+        self.wall_history.clear();
+        self.wall_history.par_extend(rayon::iter::repeat_n(WallHistory::default(), total));
+        let lengths = || chunks.iter().map(Vec::len);
+        (
+            chunks.par_iter(),
+            split_by(&mut self.wall_pairs, lengths()),
+            split_by(&mut self.wall_history, lengths()),
+        )
+            .into_par_iter()
+            .for_each(|(listed, pairs, history)| {
+                for ((pair, carried), (p, h)) in listed.iter().zip(pairs.iter_mut().zip(history.iter_mut())) {
+                    *p = *pair;
+                    *h = *carried;
+                }
+            });
+        self.wall_offsets = group_offsets(&self.wall_pairs, states.len(), |p| p.particle);
     }
 }
 
@@ -326,22 +337,7 @@ fn bin(states: &[ParticleGeometry], grid: &CellGrid) -> (Vec<u32>, Vec<u32>, Vec
         .with_min_len(PARTICLE_CHUNK)
         .map(|s| grid.cell_index(s.position))
         .collect();
-    let (cell_start, members) = on_one_thread(|| {
-        let mut cell_start = vec![0u32; grid.cell_count() + 1];
-        for &c in &cell_of {
-            cell_start[c as usize + 1] += 1;
-        }
-        for c in 0..grid.cell_count() {
-            cell_start[c + 1] += cell_start[c];
-        }
-        let mut fill = cell_start.clone();
-        let mut members = vec![0u32; states.len()];
-        for (i, &c) in cell_of.iter().enumerate() {
-            members[fill[c as usize] as usize] = i as u32;
-            fill[c as usize] += 1;
-        }
-        (cell_start, members)
-    });
+    let (cell_start, members) = group(&cell_of, grid.cell_count(), |&c| c);
     (cell_of, cell_start, members)
 }
 
@@ -502,18 +498,6 @@ fn end_distance(wall: &Wall, s: &ParticleGeometry) -> f64 {
     wall.distance(s.position) - s.half_shaft * wall.inward_normal().dot(s.axis).abs()
 }
 
-/// CSR offsets of a sorted sequence of owner indices in `0..n`.
-fn offsets(n: usize, owners: impl Iterator<Item = u32>) -> Vec<u32> {
-    let mut offsets = vec![0u32; n + 1];
-    for o in owners {
-        offsets[o as usize + 1] += 1;
-    }
-    for i in 0..n {
-        offsets[i + 1] += offsets[i];
-    }
-    offsets
-}
-
 /// A uniform grid of cubes no smaller than the neighbour reach, over the domain.
 #[derive(Clone, Copy, Debug)]
 struct CellGrid {
@@ -618,10 +602,10 @@ impl NeighbourList {
         let (pairs, walls) = history;
         self.pairs = pairs.iter().map(|&(first, second, _)| ParticlePair { first, second }).collect();
         self.pair_history = pairs.iter().map(|&(_, _, h)| h).collect();
-        self.first_offsets = offsets(n, self.pairs.iter().map(|p| p.first));
+        self.first_offsets = group_offsets(&self.pairs, n, |p| p.first);
         self.wall_pairs = walls.iter().map(|&(particle, wall, _)| WallPair { particle, wall }).collect();
         self.wall_history = walls.iter().map(|&(_, _, h)| h).collect();
-        self.wall_offsets = offsets(n, self.wall_pairs.iter().map(|p| p.particle));
+        self.wall_offsets = group_offsets(&self.wall_pairs, n, |p| p.particle);
         self.reference_position = vec![DVec3::ZERO; n];
         self.reference_axis = vec![DVec3::ZERO; n];
         self.builds = 0;
@@ -652,11 +636,11 @@ impl NeighbourList {
         let (wall_pairs, wall_history): (Vec<WallPair>, Vec<WallHistory>) = state.wall_pairs.into_iter().unzip();
         self.pairs = pairs;
         self.pair_history = pair_history;
-        self.first_offsets = offsets(n, self.pairs.iter().map(|p| p.first));
-        self.index_second_roles(n);
+        self.first_offsets = group_offsets(&self.pairs, n, |p| p.first);
+        (self.second_offsets, self.second_pairs) = group(&self.pairs, n, |p| p.second);
         self.wall_pairs = wall_pairs;
         self.wall_history = wall_history;
-        self.wall_offsets = offsets(n, self.wall_pairs.iter().map(|p| p.particle));
+        self.wall_offsets = group_offsets(&self.wall_pairs, n, |p| p.particle);
         self.reference_position = state.reference_position;
         self.reference_axis = state.reference_axis;
         self.builds = state.builds;

@@ -171,7 +171,7 @@ impl ParticleArrays {
         reorder(&mut self.load, permutation);
         reorder(&mut self.mass, permutation);
         reorder(&mut self.order, permutation);
-        crate::serial_time::on_one_thread(|| self.index_ranks());
+        self.index_ranks();
     }
 
     /// Set the order to the identity (query order), e.g. after the particle count changed.
@@ -182,10 +182,8 @@ impl ParticleArrays {
 
     /// Recompute `rank` as the inverse of `order`.
     pub fn index_ranks(&mut self) {
-        self.rank.resize(self.order.len(), 0);
-        for (k, &row) in self.order.iter().enumerate() {
-            self.rank[row as usize] = k as u32;
-        }
+        // Every row is in `order` once: grouping the places by row gives each row its one place.
+        self.rank = crate::grouping::group(&self.order, self.order.len(), |&row| row).1;
     }
 }
 
