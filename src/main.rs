@@ -1,5 +1,6 @@
 //! The `spheroflow` command line.
 
+use anyhow::Context;
 use clap::{Parser, Subcommand};
 use spheroflow::commands::closures::write_closures;
 use spheroflow::commands::options::{plan, threads, watch_signals};
@@ -8,7 +9,7 @@ use spheroflow::commands::validate::validate_cases;
 use spheroflow::run::run_loop::RunStopped;
 use spheroflow::run::simulation::Simulation;
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// CFD-DEM simulator for spherocylinders in gas-fluidised beds.
@@ -83,6 +84,29 @@ enum Command {
         /// Worker threads of each run (default: all cores split among the jobs).
         #[arg(long)]
         threads: Option<usize>,
+        /// Make only the shared runs (the bed, and the warm start if any): a cluster's first job.
+        #[arg(long, conflicts_with_all = ["case", "collect", "emit"])]
+        shared: bool,
+        /// Make only this case, once the shared runs have finished: a task of a cluster's array.
+        #[arg(long, value_name = "NAME", conflicts_with_all = ["collect", "emit"])]
+        case: Option<String>,
+        /// Run nothing: write summary.* and the analyses from the finished folders, refusing
+        /// (with their names) when runs are missing or unfinished.
+        #[arg(long, conflicts_with = "emit")]
+        collect: bool,
+        /// Run nothing: write the study as batch jobs for a scheduler into DIR (`--emit slurm
+        /// DIR`: bed.sbatch, cases.sbatch, collect.sbatch and submit.sh).
+        #[arg(long, num_args = 2, value_names = ["SCHEDULER", "DIR"])]
+        emit: Option<Vec<String>>,
+        /// Cores of each emitted job; each run uses as many threads.
+        #[arg(long, default_value_t = 2, requires = "emit")]
+        cpus_per_case: usize,
+        /// Time limit of each emitted job (Slurm's form: minutes, HH:MM:SS or D-HH:MM:SS).
+        #[arg(long, default_value = "24:00:00", requires = "emit")]
+        time_limit: String,
+        /// Partition of the emitted jobs (default: the cluster's).
+        #[arg(long, requires = "emit")]
+        partition: Option<String>,
     },
     /// Run validation cases (validation/NAME, or validation/ for all of them): make their runs,
     /// continuing interrupted ones and skipping finished ones, check them against their
@@ -230,31 +254,84 @@ fn main() -> ExitCode {
                     report.files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", ")
                 );
             }),
-        Command::Study { study, jobs, out, threads } => {
-            let out = out.unwrap_or_else(|| spheroflow::commands::study::default_output(&study));
-            let options = watch_signals().map(|stop| spheroflow::commands::study::StudyOptions {
-                jobs,
-                threads,
-                progress: std::io::stderr().is_terminal(),
-                stop: Some(stop),
-            });
-            options
-                .and_then(|options| Ok((spheroflow::commands::study::Study::load(&study, &out)?, options)))
-                .and_then(|(s, options)| spheroflow::commands::study::run_study(&s, &options))
-                .and_then(|report| {
-                    print!("{}", report.render());
-                    let failed = report.failed();
-                    if failed.is_empty() {
-                        Ok(())
-                    } else {
-                        Err(anyhow::anyhow!(
-                            "{} of {} cases failed: {}",
-                            failed.len(),
-                            report.cases.len(),
-                            failed.join(", ")
-                        ))
-                    }
-                })
+        Command::Study {
+            study,
+            jobs,
+            out,
+            threads,
+            shared,
+            case,
+            collect,
+            emit,
+            cpus_per_case,
+            time_limit,
+            partition,
+        } => {
+            use spheroflow::commands::study::{Study, StudyOptions, StudyPart, default_output, run_study};
+            let out = out.unwrap_or_else(|| default_output(&study));
+            if let Some(emit) = emit {
+                let [scheduler, dir] = [&emit[0], &emit[1]];
+                if scheduler != "slurm" {
+                    Err(anyhow::anyhow!(
+                        "--emit {scheduler}: the scheduler spheroflow writes jobs for is `slurm`"
+                    ))
+                } else {
+                    std::env::current_exe()
+                        .context("cannot find the spheroflow binary the jobs are to run")
+                        .and_then(|program| {
+                            let options = spheroflow::commands::slurm::SlurmOptions {
+                                cpus_per_case,
+                                time_limit,
+                                partition,
+                                program,
+                            };
+                            let loaded = Study::load(&study, &out)?;
+                            spheroflow::commands::slurm::emit_slurm(&loaded, Path::new(dir), &options)
+                        })
+                        .map(|files| {
+                            println!(
+                                "wrote {}; submit with {}",
+                                files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "),
+                                Path::new(dir).join("submit.sh").display()
+                            );
+                        })
+                }
+            } else if collect {
+                Study::load(&study, &out)
+                    .map_err(anyhow::Error::from)
+                    .and_then(|s| spheroflow::commands::study_collect::collect_study(&s))
+                    .map(|report| print!("collected from {}:\n{}", out.display(), report.render()))
+            } else {
+                let part = match (shared, case) {
+                    (true, _) => StudyPart::Shared,
+                    (false, Some(name)) => StudyPart::Case(name),
+                    (false, None) => StudyPart::All,
+                };
+                let options = watch_signals().map(|stop| StudyOptions {
+                    jobs,
+                    threads,
+                    progress: std::io::stderr().is_terminal(),
+                    stop: Some(stop),
+                    part,
+                });
+                options
+                    .and_then(|options| Ok((Study::load(&study, &out)?, options)))
+                    .and_then(|(s, options)| run_study(&s, &options))
+                    .and_then(|report| {
+                        print!("{}", report.render());
+                        let failed = report.failed();
+                        if failed.is_empty() {
+                            Ok(())
+                        } else {
+                            Err(anyhow::anyhow!(
+                                "{} of {} cases failed: {}",
+                                failed.len(),
+                                report.cases.len(),
+                                failed.join(", ")
+                            ))
+                        }
+                    })
+            }
         }
         Command::Render {
             run_dir,

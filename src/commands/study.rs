@@ -216,6 +216,21 @@ pub struct StudyOptions {
     /// Set to a signal number (non-zero) to stop the study: the runs going on write a checkpoint
     /// and stop, no further case starts, and the study ends with [`RunStopped::StudyInterrupted`].
     pub stop: Option<Arc<AtomicUsize>>,
+    /// Which of the study's runs this invocation makes.
+    pub part: StudyPart,
+}
+
+/// Which runs of a study one invocation makes. A cluster runs the parts as separate jobs
+/// ([`crate::commands::slurm`]); each part keeps the study's rules (skip what finished, resume
+/// what was interrupted, refuse what another scenario made).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum StudyPart {
+    /// The bed, the shared warm start, every case, then the summary and the analyses.
+    All,
+    /// The bed and the shared warm start only.
+    Shared,
+    /// One case, once the shared runs have finished; no summary (collect it after the last case).
+    Case(String),
 }
 
 /// What became of one run of the study.
@@ -238,8 +253,8 @@ pub struct StudyReport {
     pub warm_start: Option<Outcome>,
     /// The cases, in the order of the file.
     pub cases: Vec<(String, Outcome)>,
-    /// The summary files written.
-    pub summary: [PathBuf; 2],
+    /// The summary files written (none when only a part of the study ran).
+    pub summary: Option<[PathBuf; 2]>,
     /// The study's analysis files (overlays, summary with the findings); empty when no case sampled.
     pub analysis: Vec<PathBuf>,
 }
@@ -665,12 +680,25 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
         file: study.file.clone(),
         message,
     };
+    let selected: Vec<&PreparedCase> = match &options.part {
+        StudyPart::All => study.cases.iter().collect(),
+        StudyPart::Shared => Vec::new(),
+        StudyPart::Case(name) => match study.cases.iter().find(|c| &c.name == name) {
+            Some(case) => vec![case],
+            None => {
+                return Err(study_error(format!(
+                    "it has no case `{name}` (its cases: {})",
+                    study.cases.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+                ))
+                .into());
+            }
+        },
+    };
     std::fs::create_dir_all(&study.out).with_context(|| format!("cannot create output folder {}", study.out.display()))?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let bed_folder = study.out.join(BED_FOLDER);
     let bed_status = status(&bed_folder, study.bed_hash, true, &study.bed.scenario);
-    let statuses: Vec<Status> = study
-        .cases
+    let statuses: Vec<Status> = selected
         .iter()
         .map(|c| status(&study.case_folder(&c.name), c.hash, false, &c.scenario))
         .collect();
@@ -687,8 +715,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
         changed.push(warm_folder.clone());
     }
     changed.extend(
-        study
-            .cases
+        selected
             .iter()
             .zip(&statuses)
             .filter(|(_, s)| matches!(s, Status::Changed))
@@ -702,6 +729,22 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
         .into());
     }
 
+    if let StudyPart::Case(name) = &options.part {
+        let unfinished = |folder: &Path, status: &Status| (!matches!(status, Status::Done(_))).then(|| folder.display().to_string());
+        let waiting: Vec<String> = unfinished(&bed_folder, &bed_status)
+            .into_iter()
+            .chain(warm_status.as_ref().and_then(|s| unfinished(&warm_folder, s)))
+            .collect();
+        if !waiting.is_empty() {
+            return Err(study_error(format!(
+                "case {name} starts from the shared runs, and {} has not finished: run `spheroflow study {} --out {} --shared` first",
+                waiting.join(" and "),
+                study.file.display(),
+                study.out.display()
+            ))
+            .into());
+        }
+    }
     let (bed, bed_state) = match bed_status {
         Status::Done(marker) => {
             eprintln!("study: bed finished before, skipped");
@@ -763,8 +806,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
         }
         _ => (None, bed_state, bed_kept, &bed_folder),
     };
-    let other_start: Vec<&str> = study
-        .cases
+    let other_start: Vec<&str> = selected
         .iter()
         .zip(&statuses)
         .filter(|(_, s)| matches!(s, Status::Done(m) | Status::Extended(m) if m.bed_state_hash != Some(start_state)))
@@ -779,7 +821,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
         .into());
     }
     let mut pending = Vec::new();
-    for (index, (case, status)) in study.cases.iter().zip(&statuses).enumerate() {
+    for (index, (case, status)) in selected.iter().zip(&statuses).enumerate() {
         if matches!(status, Status::Pending | Status::Extended(_)) {
             pending.push((index, study.case_plan(case)?));
         }
@@ -789,7 +831,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
     let progress = options.progress && options.jobs == 1;
     let mut outcomes: Vec<Option<Outcome>> = statuses
         .into_iter()
-        .zip(&study.cases)
+        .zip(&selected)
         .map(|(s, c)| match s {
             Status::Done(m) => {
                 eprintln!("study: {} finished before, skipped", c.name);
@@ -811,7 +853,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
                     }
                     let next = queue.lock().unwrap_or_else(PoisonError::into_inner).next();
                     let Some((index, plan)) = next else { break };
-                    let case = &study.cases[index];
+                    let case = selected[index];
                     eprintln!("study: {} started", case.name);
                     let start = Instant::now();
                     let run_options = RunOptions {
@@ -844,13 +886,24 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
     for (index, outcome) in results.into_inner().unwrap_or_else(PoisonError::into_inner) {
         outcomes[index] = Some(outcome);
     }
-    let cases: Vec<(String, Outcome)> = study
-        .cases
+    let cases: Vec<(String, Outcome)> = selected
         .iter()
         .zip(outcomes)
         .map(|(c, o)| (c.name.clone(), o.unwrap_or_else(|| Outcome::Failed("not run".into()))))
         .collect();
-    let summary = write_summary(study, &bed, warm_start.as_ref(), &cases)?;
+    if options.part != StudyPart::All {
+        if let Some(signal) = stop_signal(&options.stop) {
+            return Err(RunStopped::StudyInterrupted { signal }.into());
+        }
+        return Ok(StudyReport {
+            bed,
+            warm_start,
+            cases,
+            summary: None,
+            analysis: Vec::new(),
+        });
+    }
+    let summary = Some(write_summary(study, &bed, warm_start.as_ref(), &cases)?);
     if let Some(signal) = stop_signal(&options.stop) {
         return Err(RunStopped::StudyInterrupted { signal }.into());
     }
@@ -866,7 +919,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
 
 /// The analyses of the finished cases that sampled, overlaid into `STUDY_OUT/analysis/` with the
 /// study's findings; the files written (none when no case sampled).
-fn write_study_analysis(study: &Study, cases: &[(String, Outcome)]) -> Result<Vec<PathBuf>> {
+pub(crate) fn write_study_analysis(study: &Study, cases: &[(String, Outcome)]) -> Result<Vec<PathBuf>> {
     let mut analyses = Vec::new();
     let mut blocks = Vec::new();
     for (name, outcome) in cases {
@@ -922,7 +975,12 @@ fn csv_quote(s: &str) -> String {
 }
 
 /// Write `summary.csv` and `summary.md` over the finished cases.
-fn write_summary(study: &Study, bed: &Outcome, warm_start: Option<&Outcome>, cases: &[(String, Outcome)]) -> Result<[PathBuf; 2]> {
+pub(crate) fn write_summary(
+    study: &Study,
+    bed: &Outcome,
+    warm_start: Option<&Outcome>,
+    cases: &[(String, Outcome)],
+) -> Result<[PathBuf; 2]> {
     let rows: Vec<Row> = study
         .cases
         .iter()
@@ -1035,11 +1093,9 @@ impl StudyReport {
         for (name, outcome) in &self.cases {
             text.push_str(&line(name, outcome));
         }
-        text.push_str(&format!(
-            "summary in {} and {}\n",
-            self.summary[0].display(),
-            self.summary[1].display()
-        ));
+        if let Some([csv, md]) = &self.summary {
+            text.push_str(&format!("summary in {} and {}\n", csv.display(), md.display()));
+        }
         if let Some(first) = self.analysis.first() {
             let dir = first.parent().unwrap_or(first);
             text.push_str(&format!(
