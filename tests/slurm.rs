@@ -264,4 +264,12 @@ fn collection_and_parts_refuse_what_is_not_there() {
         );
         assert!(!jobs.exists(), "{args:?} wrote the job folder");
     }
+    let spaced = tmp.path().join("my jobs");
+    let refused = study(&file, &out, &["--emit", "slurm", spaced.to_str().unwrap()]);
+    assert!(
+        !refused.status.success() && said(&refused).contains("cannot name: choose another"),
+        "{}",
+        said(&refused)
+    );
+    assert!(!spaced.exists(), "a refused job folder was made");
 }

@@ -91,7 +91,6 @@ pub fn emit_slurm(study: &Study, dir: &Path, options: &SlurmOptions) -> Result<V
     {
         bail!("--partition `{partition}` is not a partition name: letters, digits, `_`, `-` and `.`, several separated by `,`");
     }
-    std::fs::create_dir_all(dir.join("logs")).with_context(|| format!("cannot create {}", dir.join("logs").display()))?;
     let absolute = |p: &Path| std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()));
     let (dir, program, file, out) = (
         absolute(dir)?,
@@ -100,6 +99,14 @@ pub fn emit_slurm(study: &Study, dir: &Path, options: &SlurmOptions) -> Result<V
         absolute(&study.out)?,
     );
     let logs = dir.join("logs");
+    // `#SBATCH --output=` takes the path as one word, with `%` starting a pattern (`%j`).
+    if logs.to_str().is_none_or(|p| p.contains(|c: char| c.is_whitespace() || c == '%')) {
+        bail!(
+            "the job folder {} has a space, `%` or non-UTF-8 text in its path, which an `#SBATCH --output` line cannot name: choose another",
+            dir.display()
+        );
+    }
+    std::fs::create_dir_all(&logs).with_context(|| format!("cannot create {}", logs.display()))?;
     let stem = study.file.file_stem().and_then(|s| s.to_str()).unwrap_or("study");
     let name: String = stem
         .chars()
