@@ -13,13 +13,15 @@
 
 #[path = "common/stop_by_signal.rs"]
 mod stop_by_signal;
+#[path = "common/study_command.rs"]
+mod study_command;
 
-use spheroflow::commands::study::DoneMarker;
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 use stop_by_signal::terminated_after_log_lines;
+use study_command::{marker, study};
 use tempfile::TempDir;
 
 fn fixture(name: &str) -> PathBuf {
@@ -38,28 +40,12 @@ fn write_study(dir: &Path) -> PathBuf {
     file
 }
 
-/// Run `spheroflow study FILE --out OUT ARGS...`.
-fn study(file: &Path, out: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spheroflow"))
-        .arg("study")
-        .arg(file)
-        .arg("--out")
-        .arg(out)
-        .args(args)
-        .output()
-        .expect("the binary starts")
-}
-
 fn said(o: &Output) -> String {
     format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
 }
 
 fn assert_success(o: &Output) {
     assert!(o.status.success(), "failed:\n{}", said(o));
-}
-
-fn marker(folder: &Path) -> DoneMarker {
-    ron::from_str(&std::fs::read_to_string(folder.join("done.ron")).unwrap()).unwrap()
 }
 
 /// Whether a Slurm answers here.

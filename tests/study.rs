@@ -9,8 +9,10 @@
 
 #[path = "common/stop_by_signal.rs"]
 mod stop_by_signal;
+#[path = "common/study_command.rs"]
+mod study_command;
 
-use spheroflow::commands::study::{DoneMarker, Study};
+use spheroflow::commands::study::Study;
 use spheroflow::input::parse::read_scenario;
 use spheroflow::input::scenario::{CreationSpec, Scenario};
 use spheroflow_systems::drag_closure::ReynoldsConvention;
@@ -20,6 +22,7 @@ use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use stop_by_signal::terminated_after_log_lines;
+use study_command::{marker, study};
 use tempfile::TempDir;
 
 fn root() -> &'static Path {
@@ -28,18 +31,6 @@ fn root() -> &'static Path {
 
 fn fixture(name: &str) -> PathBuf {
     root().join("tests").join("study").join(name)
-}
-
-/// Run `spheroflow study FILE --out OUT ARGS...`.
-fn study(file: &Path, out: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spheroflow"))
-        .arg("study")
-        .arg(file)
-        .arg("--out")
-        .arg(out)
-        .args(args)
-        .output()
-        .expect("the binary starts")
 }
 
 fn stdout(o: &Output) -> String {
@@ -60,10 +51,6 @@ fn write_study(dir: &Path, base: &str, cases: &str) -> PathBuf {
     );
     std::fs::write(&file, text).unwrap();
     file
-}
-
-fn marker(folder: &Path) -> DoneMarker {
-    ron::from_str(&std::fs::read_to_string(folder.join("done.ron")).unwrap()).unwrap()
 }
 
 /// The base scenario a case starts from, with its particles taken from the bed.

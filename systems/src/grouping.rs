@@ -76,20 +76,22 @@ fn part_counts<T: Sync>(items: &[T], groups: usize, key: &(impl Fn(&T) -> u32 + 
     }
 }
 
+/// Each key's total over the parts.
+fn totals(counts: &[Vec<u32>], groups: usize) -> Vec<u32> {
+    (0..groups)
+        .into_par_iter()
+        .with_min_len(SCAN_BLOCK)
+        .map(|g| counts.iter().map(|c| c[g]).sum())
+        .collect()
+}
+
 /// The offsets of the grouping of `items` by `key` into `0..groups` (see the module text); the
 /// members are not formed. Every key must be below `groups`.
 pub fn group_offsets<T: Sync>(items: &[T], groups: usize, key: impl Fn(&T) -> u32 + Sync) -> Vec<u32> {
     let counts = part_counts(items, groups, &key, &parts(items.len()));
     match counts.as_slice() {
         [one] => exclusive_scan(one),
-        _ => {
-            let totals: Vec<u32> = (0..groups)
-                .into_par_iter()
-                .with_min_len(SCAN_BLOCK)
-                .map(|g| counts.iter().map(|c| c[g]).sum())
-                .collect();
-            exclusive_scan(&totals)
-        }
+        _ => exclusive_scan(&totals(&counts, groups)),
     }
 }
 
@@ -98,12 +100,7 @@ pub fn group_offsets<T: Sync>(items: &[T], groups: usize, key: impl Fn(&T) -> u3
 pub fn group<T: Sync>(items: &[T], groups: usize, key: impl Fn(&T) -> u32 + Sync) -> (Vec<u32>, Vec<u32>) {
     let parts = parts(items.len());
     let mut counts = part_counts(items, groups, &key, &parts);
-    let totals: Vec<u32> = (0..groups)
-        .into_par_iter()
-        .with_min_len(SCAN_BLOCK)
-        .map(|g| counts.iter().map(|c| c[g]).sum())
-        .collect();
-    let offsets = exclusive_scan(&totals);
+    let offsets = exclusive_scan(&totals(&counts, groups));
     // Each part's count of a key becomes the place its first item of that key goes.
     let mut running = offsets[..groups].to_vec();
     for part in counts.iter_mut() {

@@ -193,12 +193,8 @@ impl NeighbourList {
         drop(counts);
         // Then the list in the old one's place, each chunk writing its own pairs.
         let total = self.first_offsets[n] as usize;
-        self.pairs.clear();
-        self.pairs
-            .par_extend(rayon::iter::repeat_n(ParticlePair { first: 0, second: 0 }, total));
-        self.pair_history.clear();
-        self.pair_history
-            .par_extend(rayon::iter::repeat_n(ContactHistory::default(), total));
+        refill(&mut self.pairs, total, ParticlePair { first: 0, second: 0 });
+        refill(&mut self.pair_history, total, ContactHistory::default());
         let first_offsets = &self.first_offsets;
         let lengths =
             || (0..partners.len()).map(|c| (first_offsets[((c + 1) * BUILD_CHUNK).min(n)] - first_offsets[c * BUILD_CHUNK]) as usize);
@@ -307,11 +303,8 @@ impl NeighbourList {
             })
             .collect();
         let total = chunks.iter().map(Vec::len).sum();
-        self.wall_pairs.clear();
-        self.wall_pairs
-            .par_extend(rayon::iter::repeat_n(WallPair { particle: 0, wall: 0 }, total));
-        self.wall_history.clear();
-        self.wall_history.par_extend(rayon::iter::repeat_n(WallHistory::default(), total));
+        refill(&mut self.wall_pairs, total, WallPair { particle: 0, wall: 0 });
+        refill(&mut self.wall_history, total, WallHistory::default());
         let lengths = || chunks.iter().map(Vec::len);
         (
             chunks.par_iter(),
@@ -327,6 +320,13 @@ impl NeighbourList {
             });
         self.wall_offsets = group_offsets(&self.wall_pairs, states.len(), |p| p.particle);
     }
+}
+
+/// Make `list` `len` copies of `value`, in its own storage and on every thread: the places a
+/// rebuild then writes chunk by chunk.
+fn refill<T: Clone + Send>(list: &mut Vec<T>, len: usize, value: T) {
+    list.clear();
+    list.par_extend(rayon::iter::repeat_n(value, len));
 }
 
 /// Sort particle indices into the cells of `grid` (counting sort, deterministic): the cell of each
