@@ -296,6 +296,40 @@ fn bubbling_period_of_a_noisy_sinusoid() {
     assert!((series.mean_pressure_drop() - 1000.0).abs() < 2.0);
 }
 
+/// Bed cycle: a bed whose height h = 0.40 + 0.08 sin(2π · 0.5 t) + noise of ±0.03 m rises and
+/// falls every 2 s, while its pressure drop peaks at the third harmonic, 1.5 Hz, twice as
+/// strong as the fundamental (as when every bubble that erupts moves Δp). Sampled every 0.02 s
+/// for 12 s: the bed cycle is found within the resolution 1/T = 1/12 Hz of 0.5 Hz (period 2 s,
+/// to within `P² / T` = 0.33 s), and the bubbling period at 1.5 Hz, from the same samples. The bed
+/// height is the 99th percentile of the centres, so each sample holds one rod at height h.
+#[test]
+fn bed_cycle_is_the_period_of_the_bed_height() {
+    let mut random = Random(5);
+    let mut series = TimeSeries::new();
+    for n in 0..600 {
+        let t = 2.0 + n as f64 * 0.02;
+        let height = 0.40 + 0.08 * (TAU * 0.5 * t).sin() + 0.06 * (random.next() - 0.5);
+        let dp = 1400.0 + 100.0 * (TAU * 0.5 * t).sin() + 200.0 * (TAU * 1.5 * t).sin();
+        series.add(&Sample {
+            time: t,
+            pressure_drop: Some(dp),
+            particles: vec![particle(Vec3::new(0.05, 0.05, height as f32), Vec3::Z)],
+        });
+    }
+    let cycle = series.bed_cycle().unwrap();
+    assert!((cycle.window - 12.0).abs() < 1e-9, "{cycle:?}");
+    assert!((cycle.frequency - 0.5).abs() <= cycle.resolution, "{cycle:?}");
+    assert!(
+        (cycle.period - 2.0).abs() <= cycle.period * cycle.period * cycle.resolution,
+        "{cycle:?}"
+    );
+    let bubbling = series.bubbling().unwrap();
+    assert!((bubbling.frequency - 1.5).abs() <= bubbling.resolution, "{bubbling:?}");
+    let mut empty = TimeSeries::new();
+    empty.add(&sample(0.0, Vec::new()));
+    assert!(empty.bed_cycle().unwrap_err().contains("at least 4"));
+}
+
 /// A bed of `n` rods at pseudo-random places, axes, velocities and spins, at `time`, with a
 /// pressure drop.
 fn random_sample(random: &mut Random, time: f64, n: usize, size: DVec3) -> Sample {
@@ -594,6 +628,7 @@ fn study_findings_against_block_scatter() {
                     fraction_across: 0.1,
                     mean_angular_momentum: v,
                     bubbling: Err("none".into()),
+                    bed_cycle: Err("none".into()),
                 };
                 (k as f64, k as f64 + 1.0, summary)
             })

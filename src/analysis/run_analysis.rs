@@ -75,21 +75,25 @@ pub struct RunSummary {
     pub mean_angular_momentum: f64,
     /// The bubbling period, or why there is none.
     pub bubbling: Result<Bubbling, String>,
+    /// The bed cycle ([`TimeSeries::bed_cycle`]), or why there is none.
+    pub bed_cycle: Result<Bubbling, String>,
 }
 
 /// Header of the summary CSV, with units.
 pub(super) const SUMMARY_HEADER: &str = "case,samples,mean_bed_height_m,mean_pressure_drop_pa,mid_bed_mean_abs_vz_m_per_s,\
 fraction_abs_uz_above_0.9,fraction_abs_uz_below_0.1,mean_abs_angular_momentum_kg_m2_per_s,bubbling_period_s,\
-bubbling_frequency_resolution_hz";
+bubbling_frequency_resolution_hz,bed_cycle_period_s,bed_cycle_frequency_resolution_hz";
 
 impl RunSummary {
     /// One row of the summary CSV under [`SUMMARY_HEADER`], for the case `name`; the bubbling
-    /// columns are empty where there is no period.
+    /// and bed-cycle columns are empty where there is no period.
     pub(super) fn csv_row(&self, name: &str) -> String {
-        let (period, resolution) = match &self.bubbling {
+        let columns = |cycle: &Result<Bubbling, String>| match cycle {
             Ok(b) => (csv_number(b.period), csv_number(b.resolution)),
             Err(_) => (String::new(), String::new()),
         };
+        let (period, resolution) = columns(&self.bubbling);
+        let (bed_period, bed_resolution) = columns(&self.bed_cycle);
         // A name with a comma, quote or line break is quoted, its quotes doubled (RFC 4180).
         let name = if name.contains([',', '"', '\n', '\r']) {
             format!("\"{}\"", name.replace('"', "\"\""))
@@ -97,7 +101,7 @@ impl RunSummary {
             name.to_string()
         };
         format!(
-            "{name},{},{},{},{},{},{},{},{period},{resolution}\n",
+            "{name},{},{},{},{},{},{},{},{period},{resolution},{bed_period},{bed_resolution}\n",
             self.samples,
             csv_number(self.mean_bed_height),
             csv_number(self.mean_pressure_drop),
@@ -110,12 +114,13 @@ impl RunSummary {
 
     /// One row of the summary's Markdown table, for the case `name`.
     pub(super) fn markdown_row(&self, name: &str) -> String {
-        let bubbling = match &self.bubbling {
+        let cell = |cycle: &Result<Bubbling, String>| match cycle {
             Ok(b) => format!("{:.3} ± {:.3}", b.period, b.period * b.period * b.resolution / 2.0),
             Err(reason) => format!("none: {reason}"),
         };
+        let (bubbling, bed_cycle) = (cell(&self.bubbling), cell(&self.bed_cycle));
         format!(
-            "| {name} | {} | {:.4} | {:.1} | {:.4} | {:.3} | {:.3} | {:.4e} | {bubbling} |\n",
+            "| {name} | {} | {:.4} | {:.1} | {:.4} | {:.3} | {:.3} | {:.4e} | {bubbling} | {bed_cycle} |\n",
             self.samples,
             self.mean_bed_height,
             self.mean_pressure_drop,
@@ -129,7 +134,7 @@ impl RunSummary {
 
 /// Header of the summary's Markdown table.
 pub(super) const MARKDOWN_HEADER: &str = "| case | samples | mean bed height (m) | mean Δp (Pa) | mid-bed ⟨\\|v_z\\|⟩ (m/s) | \
-\\|u_z\\| > 0.9 | \\|u_z\\| < 0.1 | ⟨\\|I ω\\|⟩ (kg m²/s) | bubbling period (s) |\n|---|---|---|---|---|---|---|---|---|\n";
+\\|u_z\\| > 0.9 | \\|u_z\\| < 0.1 | ⟨\\|I ω\\|⟩ (kg m²/s) | bubbling period (s) | bed cycle (s) |\n|---|---|---|---|---|---|---|---|---|---|\n";
 
 impl RunAnalysis {
     /// Whether `self` and `other` have the same grid and the same number of accumulators, so
@@ -245,6 +250,7 @@ impl RunAnalysis {
             fraction_across: self.orientation.fraction_across(),
             mean_angular_momentum: self.angular_momentum.overall_mean(),
             bubbling: self.time_series.bubbling(),
+            bed_cycle: self.time_series.bed_cycle(),
         }
     }
 

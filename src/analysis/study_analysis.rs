@@ -402,7 +402,8 @@ impl StudyAnalysis {
         }
         out += "\nMid-bed ⟨|v_z|⟩: mean |v_z| of the particles between 1/3 and 2/3 of each sample's bed height \
 (99th percentile of the centres' heights). ⟨|I ω|⟩: mean over all particle-visits. Bubbling period: dominant \
-frequency of the pressure drop's discrete Fourier transform, ± half its resolution.\n\n## Findings of the paper\n\n";
+frequency of the pressure drop's discrete Fourier transform, ± half its resolution. Bed cycle: the same of the bed \
+height, the cycle of the paper's Fig. 4.\n\n## Findings of the paper\n\n";
         if let Some(first) = self.blocks.as_ref().and_then(|b| b.first()).and_then(|b| b.blocks.first()) {
             out += &format!(
                 "Judged against the scatter between blocks of {} s (each case's `analysis/blocks.md`): a claim a > b holds when the block means differ by more than twice their combined standard error, does not hold when they differ the other way by as much, and is within the scatter otherwise; an orientation claim compares the shares of rods with |u_z| > 0.9 and |u_z| < 0.1.\n\n",

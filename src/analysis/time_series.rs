@@ -1,6 +1,6 @@
-//! Time series of the bed: its height and the gas pressure drop at each sample, and the bubbling
-//! period from the pressure-drop signal. One `(t, h, Δp)` triple is kept per sample (not the
-//! particles), so a run of 10⁵ samples keeps a few MB.
+//! Time series of the bed: its height and the gas pressure drop at each sample, and the dominant
+//! period of each. One `(t, h, Δp)` triple is kept per sample (not the particles), so a run of
+//! 10⁵ samples keeps a few MB.
 //!
 //! - **Bed height** `h(t)`: the 99th percentile of the particle centres' heights at `t`
 //!   (nearest rank: the `⌈0.99 N⌉`-th lowest of the `N` finite heights), so the few particles
@@ -13,6 +13,10 @@
 //!   adds crossings but only spreads a little power over all frequencies. The frequency is
 //!   resolved to `1 / T`. The peak must be at `m ≥ 2` (two periods in the window) or no period is
 //!   given.
+//! - **Bed cycle**: the same transform of the bed height `h(t)`. This is the cycle the paper's
+//!   Fig. 4 follows (the bed expands, reaches its largest height and falls back), so it is the
+//!   one to set against its 1.2 s. The pressure drop also rises and falls with every bubble that
+//!   erupts, so its peak can sit at a harmonic of the bed's cycle.
 
 use super::csv_number;
 use crate::output::plot::{Curve, LineFamily};
@@ -35,7 +39,8 @@ pub struct BedState {
     pub pressure_drop: Option<f64>,
 }
 
-/// The dominant period of the pressure drop.
+/// The dominant period of a signal: of the pressure drop (the bubbling period) or of the bed
+/// height (the bed cycle).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bubbling {
     /// Dominant frequency `f = m / T` (Hz).
@@ -104,6 +109,12 @@ impl TimeSeries {
         let signal: Vec<(f64, f64)> = self.states().iter().filter_map(|s| Some((s.time, s.pressure_drop?))).collect();
         dominant_period(&signal)
     }
+
+    /// The bed cycle: the dominant period of the bed height, or why there is none.
+    pub fn bed_cycle(&self) -> Result<Bubbling, String> {
+        let signal: Vec<(f64, f64)> = self.states().iter().filter_map(|s| Some((s.time, s.bed_height?))).collect();
+        dominant_period(&signal)
+    }
 }
 
 /// Mean of `values` in the order given (NaN when empty).
@@ -116,7 +127,7 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
 pub fn dominant_period(signal: &[(f64, f64)]) -> Result<Bubbling, String> {
     let n = signal.len();
     if n < 4 {
-        return Err(format!("{n} pressure-drop samples; at least 4 are needed"));
+        return Err(format!("{n} samples; at least 4 are needed"));
     }
     let (t0, t1) = (signal[0].0, signal[n - 1].0);
     let spacing = (t1 - t0) / (n - 1) as f64;
@@ -138,7 +149,7 @@ pub fn dominant_period(signal: &[(f64, f64)]) -> Result<Bubbling, String> {
         .map(|m| (m, power(m)))
         .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
     if best == 0 || peak <= 0.0 {
-        return Err("the pressure drop does not fluctuate".into());
+        return Err("the signal does not fluctuate".into());
     }
     if best < 2 {
         return Err(format!(

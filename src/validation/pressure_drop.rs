@@ -10,15 +10,17 @@
 //! between windows, and that over `√n` the statistical error of the mean.
 //!
 //! **Period.** The dominant period of the mean-removed pressure drop over the same kind of
-//! window ([`dominant_period`]), against the reference period, resolved to `P² / T` for a
-//! window `T`.
+//! window ([`dominant_period`]), or of the bed height (the bed cycle,
+//! [`crate::analysis::time_series::TimeSeries::bed_cycle`]), against the reference period,
+//! resolved to `P² / T` for a window `T`.
 
 use super::finished_run::FinishedRun;
 use super::outcome::CheckOutcome;
 use crate::analysis::block_means::mean_and_spread;
 use crate::analysis::time_series::dominant_period;
+use crate::commands::analyze::window_analysis;
 use crate::output::plot::{Curve, LineFamily};
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use serde::Deserialize;
 
 /// `MeanPressureDrop((run: "...", from: 1.0, block: 0.5, tolerance: 0.03, source: "..."))` in a case's `checks`.
@@ -37,12 +39,26 @@ pub struct MeanPressureDrop {
     pub source: String,
 }
 
-/// `BubblingPeriod((run: "...", from: 1.0, reference: 1.2, tolerance: 0.25, source: "..."))` in a case's `checks`.
+/// What a [`BubblingPeriod`] check takes the period of.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+pub enum CycleSignal {
+    /// The pressure drop of the run's log.
+    #[default]
+    PressureDrop,
+    /// The bed height of the run's samples (the bed cycle; the run must sample the bed).
+    BedHeight,
+}
+
+/// `BubblingPeriod((run: "...", from: 1.0, reference: 1.2, tolerance: 0.25, source: "..."))` in a
+/// case's `checks`, with `signal: BedHeight` for the bed cycle.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BubblingPeriod {
     /// The run.
     pub run: String,
+    /// The signal whose period is taken (default: the pressure drop).
+    #[serde(default)]
+    pub signal: CycleSignal,
     /// Start of the window (s).
     pub from: f64,
     /// The reference period (s).
@@ -142,14 +158,23 @@ impl MeanPressureDrop {
 }
 
 impl BubblingPeriod {
-    /// Compare the dominant period of the pressure drop after `from` with the reference.
+    /// Compare the dominant period of the signal after `from` with the reference.
     pub fn evaluate(&self, run: &FinishedRun) -> Result<CheckOutcome> {
-        let signal: Vec<(f64, f64)> = run.bed_pressure_drop()?.into_iter().filter(|p| p.0 >= self.from).collect();
-        let bubbling = dominant_period(&signal).map_err(|why| anyhow::anyhow!("run {}: no bubbling period: {why}", run.name))?;
+        let (bubbling, what) = match self.signal {
+            CycleSignal::PressureDrop => {
+                let signal: Vec<(f64, f64)> = run.bed_pressure_drop()?.into_iter().filter(|p| p.0 >= self.from).collect();
+                (dominant_period(&signal), "Δp")
+            }
+            CycleSignal::BedHeight => {
+                let analysis = window_analysis(&run.folder, self.from).with_context(|| format!("run {}", run.name))?;
+                (analysis.time_series().bed_cycle(), "the bed height")
+            }
+        };
+        let bubbling = bubbling.map_err(|why| anyhow::anyhow!("run {}: no period of {what}: {why}", run.name))?;
         let resolution = bubbling.period * bubbling.period * bubbling.resolution;
         let difference = (bubbling.period - self.reference) / self.reference;
         Ok(CheckOutcome {
-            quantity: format!("dominant period of Δp from {} s", self.from),
+            quantity: format!("dominant period of {what} from {} s", self.from),
             run: run.name.clone(),
             measured: format!("{:.3} s (± {resolution:.3} s)", bubbling.period),
             reference: format!("{} s", self.reference),
