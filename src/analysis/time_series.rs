@@ -106,13 +106,17 @@ impl TimeSeries {
 
     /// The bubbling period of the pressure drop, or why there is none.
     pub fn bubbling(&self) -> Result<Bubbling, String> {
-        let signal: Vec<(f64, f64)> = self.states().iter().filter_map(|s| Some((s.time, s.pressure_drop?))).collect();
-        dominant_period(&signal)
+        self.period_of(|s| s.pressure_drop)
     }
 
     /// The bed cycle: the dominant period of the bed height, or why there is none.
     pub fn bed_cycle(&self) -> Result<Bubbling, String> {
-        let signal: Vec<(f64, f64)> = self.states().iter().filter_map(|s| Some((s.time, s.bed_height?))).collect();
+        self.period_of(|s| s.bed_height)
+    }
+
+    /// The dominant period of `value` over the samples that have it, in order of time.
+    fn period_of(&self, value: impl Fn(&BedState) -> Option<f64>) -> Result<Bubbling, String> {
+        let signal: Vec<(f64, f64)> = self.states().iter().filter_map(|s| Some((s.time, value(s)?))).collect();
         dominant_period(&signal)
     }
 }
