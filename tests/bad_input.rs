@@ -24,7 +24,7 @@ use glam::DVec3;
 use spheroflow::input::error::ScenarioError;
 use spheroflow::input::parse::read_scenario;
 use spheroflow::input::validate::{RunPlan, validate};
-use spheroflow::run::checkpoint::{Checkpoint, FORMAT_VERSION};
+use spheroflow::run::checkpoint::{Checkpoint, FORMAT_VERSION, OLDEST_READ_VERSION};
 use spheroflow::run::simulation::Simulation;
 use spheroflow_systems::shape::Shape;
 use std::path::{Path, PathBuf};
@@ -1007,7 +1007,7 @@ mod checkpoint_other_version {
     use super::*;
 
     /// The right magic bytes, then format version 999 and junk: refused by its version, which the
-    /// message names with the one this build reads.
+    /// message names with the ones this build reads.
     #[test]
     fn validate_and_check_refuse() {
         let case = CheckpointCase::new("checkpoint_other_version", "other_version.ckpt");
@@ -1018,7 +1018,7 @@ mod checkpoint_other_version {
         case.check(
             "other_version.ckpt",
             &[&format!(
-                "checkpoint {}: format version 999, this build reads version {FORMAT_VERSION}",
+                "checkpoint {}: format version 999, this build reads versions {OLDEST_READ_VERSION} to {FORMAT_VERSION}",
                 case.checkpoint.display()
             )],
         );

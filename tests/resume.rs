@@ -422,3 +422,61 @@ fn a_checkpoint_whose_neighbour_list_names_missing_particles_is_refused() {
     let refused = Simulation::resume(plan, checkpoint, &path, 1).err().expect("refused");
     assert!(refused.to_string().contains("particle order"), "{refused}");
 }
+
+/// A checkpoint of format 2, written before the neighbour list gave each particle its own share
+/// of the skin, still continues a run. Format 2's payload is format 3's without its last field,
+/// the shares, so a format-2 file is made here from this build's checkpoint by dropping that
+/// field and writing version 2 (with the length and checksum of the shorter payload). It reads
+/// as the same checkpoint with no shares, and the run resumed from it is bit for bit the run
+/// resumed from the same checkpoint with every share skin/2, the one skin a format-2 list was
+/// built with.
+#[test]
+fn a_format_2_checkpoint_resumes_as_a_list_with_one_skin() {
+    let dir = tempfile::tempdir().unwrap();
+    let short = write_scenario(dir.path(), &scenario(0.005, 0.005, false));
+    let (out, _) = reference(&short, &dir.path().join("reference"));
+    let checkpoint = Checkpoint::read(&out.join(FINAL_CHECKPOINT)).unwrap();
+    let n = checkpoint.particles.len();
+    assert_eq!(checkpoint.neighbour_shares.len(), n, "format 3 keeps a share per particle");
+
+    let without = Checkpoint {
+        neighbour_shares: Vec::new(),
+        ..checkpoint.clone()
+    };
+    let newer = dir.path().join("without_shares.ckpt");
+    without.write(&newer).unwrap();
+    let bytes = std::fs::read(&newer).unwrap();
+    // The payload's last byte is the empty list's length, 0.
+    let payload = &bytes[CHECKPOINT_HEADER..bytes.len() - 1];
+    assert_eq!(bytes[bytes.len() - 1], 0);
+    let mut old = b"SPHFCKPT".to_vec();
+    old.extend_from_slice(&2u32.to_le_bytes());
+    old.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    old.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+    old.extend_from_slice(payload);
+    let format_2 = dir.path().join("format_2.ckpt");
+    std::fs::write(&format_2, old).unwrap();
+    let read = Checkpoint::read(&format_2).unwrap();
+    assert_eq!(read, without);
+
+    let longer = write_scenario(dir.path(), &scenario(0.008, 0.005, false));
+    let plan = || validate(read_scenario(&longer).unwrap(), &longer).unwrap();
+    let skin = plan().scenario.neighbour_skin;
+    let one_skin = Checkpoint {
+        neighbour_shares: vec![0.5 * skin; n],
+        ..checkpoint
+    };
+    let hashes: Vec<u64> = [read, one_skin]
+        .into_iter()
+        .map(|c| {
+            let mut sim = Simulation::resume(plan(), c, &format_2, 2).unwrap();
+            sim.steps(300);
+            sim.state_hash()
+        })
+        .collect();
+    assert_eq!(hashes[0], hashes[1]);
+}
+
+/// Bytes of the checkpoint header: magic (8), format version (u32), payload length (u64), CRC-32
+/// (u32).
+const CHECKPOINT_HEADER: usize = 8 + 4 + 8 + 4;

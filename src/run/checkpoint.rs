@@ -7,6 +7,10 @@
 //!
 //! Layout: the 8 magic bytes `SPHFCKPT`, format version (u32 LE), payload length (u64 LE), CRC-32
 //! of the payload (u32 LE), then the payload (postcard encoding of [`Checkpoint`]).
+//!
+//! Format 3 added the neighbour list's skin shares as the payload's last field. A format-2
+//! payload is a format-3 payload without it, and is read with no shares (an empty list, one
+//! byte of postcard), which the list takes for the one skin it was built with.
 
 use crate::analysis::run_analysis::RunAnalysis;
 use crate::output::atomic::write_atomic_verified;
@@ -22,7 +26,13 @@ use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"SPHFCKPT";
 /// Version of the checkpoint layout this build writes and reads.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
+
+/// The oldest format this build reads: format 2, the same payload less the skin shares.
+pub const OLDEST_READ_VERSION: u32 = 2;
+
+/// Postcard's encoding of an empty list: its length, 0, as one varint byte.
+const EMPTY_LIST: u8 = 0;
 const HEADER: usize = 8 + 4 + 8 + 4;
 
 /// One particle's state.
@@ -88,6 +98,10 @@ pub struct Checkpoint {
     pub gas: Option<GasFields>,
     /// How far the run's outputs had got, when a run wrote the checkpoint.
     pub progress: Option<RunProgress>,
+    /// The neighbour list's share of the skin of each particle, by array index (m): empty from a
+    /// format-2 checkpoint, whose list was built with one skin. Last, so that a format-2 payload
+    /// reads as one without it.
+    pub neighbour_shares: Vec<f64>,
 }
 
 /// How far a run's outputs had got when it wrote a checkpoint, so that a continued run carries
@@ -207,9 +221,9 @@ impl Checkpoint {
             return Err(corrupt("not a spheroflow checkpoint (bad magic bytes)".into()));
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        if version != FORMAT_VERSION {
+        if !(OLDEST_READ_VERSION..=FORMAT_VERSION).contains(&version) {
             return Err(corrupt(format!(
-                "format version {version}, this build reads version {FORMAT_VERSION}"
+                "format version {version}, this build reads versions {OLDEST_READ_VERSION} to {FORMAT_VERSION}"
             )));
         }
         let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
@@ -221,6 +235,11 @@ impl Checkpoint {
         if crc32fast::hash(payload) != crc {
             return Err(corrupt("checksum mismatch: the file is corrupted".into()));
         }
-        postcard::from_bytes(payload).map_err(|e| corrupt(format!("cannot decode: {e}")))
+        let decoded = if version == OLDEST_READ_VERSION {
+            postcard::from_bytes(&[payload, &[EMPTY_LIST]].concat())
+        } else {
+            postcard::from_bytes(payload)
+        };
+        decoded.map_err(|e| corrupt(format!("cannot decode: {e}")))
     }
 }

@@ -191,7 +191,7 @@ impl Simulation {
         world.insert_resource(plan.domain);
         world.insert_resource(plan.laws);
         world.insert_resource(ParticleArrays::default());
-        world.insert_resource(NeighbourList::new(plan.scenario.neighbour_skin));
+        world.insert_resource(NeighbourList::new(plan.scenario.neighbour_skin, plan.scenario.time_step));
         world.insert_resource(ContactResults::default());
         let mass: MassProperties = plan.mass;
         world.spawn_batch(
@@ -445,6 +445,7 @@ impl Simulation {
         let list = self.world.resource::<NeighbourList>();
         let (pair_history, wall_history) = list.export_history(order);
         let neighbours = list.state(order);
+        let neighbour_shares = list.shares().to_vec();
         Checkpoint {
             step: self.step_count(),
             time_step: self.plan.scenario.time_step,
@@ -455,6 +456,7 @@ impl Simulation {
             neighbours,
             gas: self.world.get_resource::<GasFields>().cloned(),
             progress: None,
+            neighbour_shares,
         }
     }
 
@@ -488,7 +490,7 @@ impl Simulation {
         let mut arrays = std::mem::take(world.resource_mut::<ParticleArrays>().as_mut());
         world
             .resource_mut::<NeighbourList>()
-            .restore_state(&mut arrays, n, checkpoint.neighbours)
+            .restore_state(&mut arrays, n, checkpoint.neighbours, checkpoint.neighbour_shares)
             .map_err(refuse)?;
         *world.resource_mut::<ParticleArrays>() = arrays;
         if let Some(gas) = checkpoint.gas {

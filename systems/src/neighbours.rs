@@ -1,12 +1,21 @@
 //! Verlet neighbour list with a skin on a cell grid (SPEC §2; ARCHITECTURE "Speed").
 //!
-//! A pair `(i, j)` is listed when the two axis segments come within `R_i + R_j + skin`; a wall
-//! when an end-sphere centre comes within `R + skin` of it. The list stays valid while no point of
-//! any axis has moved by more than `skin / 2` since the build: a point at `λ` on an axis moves by
-//! `|Δr + λ Δu| ≤ |Δr| + (l/2) |Δu|`, so this bound covers the sweep of the ends by rotation.
-//! Contact histories travel with their pair (or particle–wall pair) across rebuilds.
+//! Each build gives every particle a share `s_i` of the skin: the distance any point of its axis
+//! may move before the list must be rebuilt. A pair `(i, j)` is listed when the two axis segments
+//! come within `R_i + R_j + s_i + s_j`; a wall when an end-sphere centre comes within `R + 2 s_i`
+//! of it. The list stays valid while no point of any axis `i` has moved by more than `s_i` since
+//! the build: the gap of an unlisted pair then shrinks by at most `s_i + s_j` and stays positive.
+//! A point at `λ` on an axis moves by `|Δr + λ Δu| ≤ |Δr| + (l/2) |Δu|`, so this bound covers the
+//! sweep of the ends by rotation. Contact histories travel with their pair (or particle–wall
+//! pair) across rebuilds.
 //!
-//! The build bins particle centres in cells no smaller than `L_max + skin` (the largest centre
+//! The share follows the particle's own speed (see [`share_of`]): at least `skin / 2`, the share
+//! of the classic Verlet list with one skin, and more for a particle fast enough to use that up
+//! within [`SHARE_HORIZON_STEPS`] steps. In a bubbling bed a few fast particles in the bubbles'
+//! wakes would otherwise trigger a rebuild for all every few steps; with their larger shares the
+//! list lasts about the horizon, while the slow majority lists no more pairs than before.
+//!
+//! The build bins particle centres in cells no smaller than `L_max + 2 s_max` (the largest centre
 //! distance of a listed pair), so each particle only looks at the 27 cells around its own: the
 //! cost grows linearly with the number of particles. Each build also puts the particle arrays in
 //! cell order, so that neighbours are close in memory; histories are carried across that
@@ -28,6 +37,16 @@ const MAX_CELLS_PER_PARTICLE: usize = 8;
 
 /// Particles handled by one parallel task of the list build.
 const BUILD_CHUNK: usize = 512;
+
+/// The DEM steps a build's shares anticipate: a particle whose axis moves faster than
+/// `(skin / 2) / (SHARE_HORIZON_STEPS dt)` gets the share it would use up in that many steps.
+/// At the paper's 10 µs step that is 0.4 ms, with which its bubbling bed rebuilt half as often
+/// as with one skin (26 builds in 900 steps against 53) for 4 % more listed pairs (BENCHMARKS.md,
+/// 2026-12-23).
+pub const SHARE_HORIZON_STEPS: f64 = 40.0;
+
+/// The largest share, in skins: it bounds the pairs a fast particle lists and the grid's cells.
+pub const LARGEST_SHARE: f64 = 1.5;
 
 /// A particle pair whose history is carried across a rebuild.
 type CarriedPair = (ParticlePair, ContactHistory);
@@ -56,11 +75,22 @@ pub struct WallPair {
 /// History of a particle–wall pair: one per end sphere (`−l/2`, `+l/2`).
 pub type WallHistory = [ContactHistory; 2];
 
+/// The share of the skin of a particle whose axis points move at most at `speed` (m/s):
+/// `s = clamp(speed · horizon, skin / 2, LARGEST_SHARE · skin)`, with `horizon` the time of
+/// [`SHARE_HORIZON_STEPS`] steps.
+#[inline]
+pub fn share_of(speed: f64, horizon: f64, skin: f64) -> f64 {
+    (speed * horizon).clamp(0.5 * skin, LARGEST_SHARE * skin)
+}
+
 /// The neighbour list and the contact histories it carries.
 #[derive(Resource, Debug)]
 pub struct NeighbourList {
-    /// Skin distance added to the contact range (m).
+    /// Skin distance: the least distance by which a pair's listing reach exceeds its contact
+    /// range, two shares of `skin / 2` (m).
     pub skin: f64,
+    /// The time a build's shares anticipate, [`SHARE_HORIZON_STEPS`] DEM steps (s).
+    pub horizon: f64,
     /// Listed particle pairs, sorted by `(first, second)`.
     pub pairs: Vec<ParticlePair>,
     /// Contact history of each listed pair (same index as `pairs`).
@@ -82,15 +112,19 @@ pub struct NeighbourList {
     reference_position: Vec<DVec3>,
     /// Axes at the last build.
     reference_axis: Vec<DVec3>,
+    /// Each particle's share of the skin at the last build (m).
+    reference_share: Vec<f64>,
     /// Number of builds so far.
     pub builds: u64,
 }
 
 impl NeighbourList {
-    /// An empty list with the given skin; the first update builds it.
-    pub fn new(skin: f64) -> Self {
+    /// An empty list with the given skin for DEM steps of `time_step`; the first update builds
+    /// it.
+    pub fn new(skin: f64, time_step: f64) -> Self {
         Self {
             skin,
+            horizon: SHARE_HORIZON_STEPS * time_step,
             pairs: Vec::new(),
             pair_history: Vec::new(),
             first_offsets: Vec::new(),
@@ -101,29 +135,36 @@ impl NeighbourList {
             wall_offsets: Vec::new(),
             reference_position: Vec::new(),
             reference_axis: Vec::new(),
+            reference_share: Vec::new(),
             builds: 0,
         }
     }
 
-    /// Whether some axis point may have moved by more than half the skin since the last build.
+    /// Whether some particle's axis point may have moved by more than its share since the last
+    /// build.
     pub fn needs_rebuild(&self, states: &[ParticleGeometry]) -> bool {
-        if states.len() != self.reference_position.len() || self.builds == 0 {
+        let n = states.len();
+        if self.builds == 0 || [self.reference_position.len(), self.reference_axis.len(), self.reference_share.len()] != [n; 3] {
             return true;
         }
-        let half_skin = 0.5 * self.skin;
-        let half_skin2 = half_skin * half_skin;
         states
             .par_iter()
             .zip(self.reference_position.par_iter().zip(self.reference_axis.par_iter()))
+            .zip(self.reference_share.par_iter())
             .with_min_len(1024)
-            .any(|(s, (r0, u0))| {
+            .any(|((s, (r0, u0)), &share)| {
                 let (dr2, du2) = (
                     (s.position - *r0).length_squared(),
                     s.half_shaft * s.half_shaft * (s.axis - *u0).length_squared(),
                 );
-                // (a + b)² ≤ 2(a² + b²): below half of (skin/2)² the exact test cannot fail.
-                dr2 + du2 > 0.5 * half_skin2 && dr2.sqrt() + du2.sqrt() > half_skin
+                // (a + b)² ≤ 2(a² + b²): below half of share² the exact test cannot fail.
+                dr2 + du2 > 0.5 * share * share && dr2.sqrt() + du2.sqrt() > share
             })
+    }
+
+    /// Each particle's share of the skin as of the last build, by array index (m).
+    pub fn shares(&self) -> &[f64] {
+        &self.reference_share
     }
 
     /// Rebuild the list inside `domain`, renumbering the particle arrays in cell order and
@@ -131,12 +172,21 @@ impl NeighbourList {
     pub fn rebuild(&mut self, arrays: &mut ParticleArrays, domain: &Domain) {
         let n = arrays.len();
         let same_particles = n == self.reference_position.len();
+        let (horizon, skin) = (self.horizon, self.skin);
+        let shares: Vec<f64> = arrays
+            .geometry
+            .par_iter()
+            .zip(arrays.motion.par_iter())
+            .with_min_len(PARTICLE_CHUNK)
+            .map(|(g, m)| share_of(m.velocity.length() + m.angular_velocity.length() * g.half_shaft, horizon, skin))
+            .collect();
+        let largest_share = shares.par_iter().copied().reduce(|| 0.5 * skin, f64::max);
         let reach = arrays
             .geometry
             .par_iter()
             .map(|s| 2.0 * (s.half_shaft + s.radius))
             .reduce(|| 0.0, f64::max)
-            + self.skin;
+            + 2.0 * largest_share;
         let grid = CellGrid::new(domain, reach, n);
         let (cell_of, cell_start, permutation) = bin(&arrays.geometry, &grid);
         // Renumber in cell order: new index k is old index permutation[k].
@@ -146,11 +196,11 @@ impl NeighbourList {
             Default::default()
         };
         arrays.permute(&permutation);
-        let cell_of: Vec<u32> = permutation
+        let (cell_of, shares): (Vec<u32>, Vec<f64>) = permutation
             .par_iter()
             .with_min_len(PARTICLE_CHUNK)
-            .map(|&p| cell_of[p as usize])
-            .collect();
+            .map(|&p| (cell_of[p as usize], shares[p as usize]))
+            .unzip();
         let old_offsets = group_offsets(&old_pairs, n, |(p, _)| p.first);
         let states = &arrays.geometry[..];
 
@@ -162,12 +212,12 @@ impl NeighbourList {
             states,
             grid: &grid,
             cell_start: &cell_start,
-            skin: self.skin,
+            shares: &shares,
             centres: arrays.uniform.zip(columns.as_ref()).map(|(u, [x, y, z])| Centres {
                 x,
                 y,
                 z,
-                range: u.radius + u.radius + self.skin + u.half_shaft + u.half_shaft,
+                range: u.radius + u.radius + u.half_shaft + u.half_shaft + largest_share,
             }),
         };
         // First the partners of each particle, chunk by chunk, and how many each has: four bytes
@@ -227,13 +277,14 @@ impl NeighbourList {
                 }
             });
         (self.second_offsets, self.second_pairs) = group(&self.pairs, n, |p| p.second);
-        self.rebuild_walls(states, domain, &old_walls);
+        self.rebuild_walls(states, &shares, domain, &old_walls);
         self.reference_position.clear();
         self.reference_position
             .par_extend(states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.position));
         self.reference_axis.clear();
         self.reference_axis
             .par_extend(states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.axis));
+        self.reference_share = shares;
         self.builds += 1;
     }
 
@@ -277,19 +328,19 @@ impl NeighbourList {
         (pairs, walls)
     }
 
-    /// List the walls within `R + skin` of either end sphere of each particle, carrying over the
-    /// (renumbered, sorted) old wall histories.
-    fn rebuild_walls(&mut self, states: &[ParticleGeometry], domain: &Domain, old: &[CarriedWall]) {
+    /// List the walls within `R + 2 s` of either end sphere of each particle (`s` its share,
+    /// `shares` by array index), carrying over the (renumbered, sorted) old wall histories.
+    fn rebuild_walls(&mut self, states: &[ParticleGeometry], shares: &[f64], domain: &Domain, old: &[CarriedWall]) {
         let walls = domain.walls();
-        let skin = self.skin;
         let chunks: Vec<Vec<CarriedWall>> = states
             .par_chunks(BUILD_CHUNK)
+            .zip(shares.par_chunks(BUILD_CHUNK))
             .enumerate()
-            .map(|(c, chunk)| {
+            .map(|(c, (chunk, shares))| {
                 let mut listed = Vec::new();
-                for (k, s) in chunk.iter().enumerate() {
+                for (k, (s, share)) in chunk.iter().zip(shares).enumerate() {
                     for (w, wall) in walls.iter().enumerate() {
-                        if end_distance(wall, s) < s.radius + skin {
+                        if end_distance(wall, s) < s.radius + 2.0 * share {
                             let pair = WallPair {
                                 particle: (c * BUILD_CHUNK + k) as u32,
                                 wall: w as u8,
@@ -352,13 +403,15 @@ struct Search<'a> {
     grid: &'a CellGrid,
     /// `cell_start[c]..cell_start[c + 1]` are the members of cell `c`.
     cell_start: &'a [u32],
-    skin: f64,
+    /// Each particle's share of the skin (in cell order).
+    shares: &'a [f64],
     /// For a bed of equal particles: the centres by coordinate and the one centre reach.
     centres: Option<Centres<'a>>,
 }
 
 /// The particle centres by coordinate (in cell order), and the centre distance below which a
-/// pair of the bed's equal particles may come within reach, `2R + skin + l`.
+/// pair of the bed's equal particles may come within reach, less the share of the first,
+/// `2R + l + s_max`.
 struct Centres<'a> {
     x: &'a [f64],
     y: &'a [f64],
@@ -367,7 +420,7 @@ struct Centres<'a> {
 }
 
 impl Search<'_> {
-    /// Particles `j > i` whose axes come within `R_i + R_j + skin` of particle `i`'s axis (in
+    /// Particles `j > i` whose axes come within `R_i + R_j + s_i + s_j` of particle `i`'s axis (in
     /// cell `cell`), in increasing order: the later members of `i`'s own cell, then the members
     /// of the 13 neighbour cells after it in flat order (a half stencil: each pair is looked at
     /// once). Four candidates at a time in AVX registers where the processor has them, else two;
@@ -393,15 +446,16 @@ impl Search<'_> {
     }
 
     /// [`Self::partners`], `N` candidates at a time, in two stages: the centres within reach
-    /// (`|r_j − r_i| < R_i + R_j + skin + l_i/2 + l_j/2`), kept in a list without a branch, then
-    /// the closest points of the axes for those alone.
+    /// (`|r_j − r_i| < R_i + R_j + s_i + s_j + l_i/2 + l_j/2`, or the bound `s_max` for `s_j` in a
+    /// bed of equal particles), kept in a list without a branch, then the closest points of the
+    /// axes for those alone.
     #[inline(always)]
     fn partners_in_lanes<const N: usize>(&self, i: usize, cell: u32, near: &mut Vec<u32>, out: &mut Vec<u32>) {
-        let (states, grid, cell_start) = (self.states, self.grid, self.cell_start);
+        let (states, grid, cell_start, shares) = (self.states, self.grid, self.cell_start, self.shares);
         let si = &states[i];
         let (ri, ui) = (V3::<Lanes<N>>::splat(si.position), V3::<Lanes<N>>::splat(si.axis));
         let (radius_i, half_i) = (Lanes::<N>::splat(si.radius), Lanes::<N>::splat(si.half_shaft));
-        let skin = Lanes::<N>::splat(self.skin);
+        let share_i = Lanes::<N>::splat(shares[i]);
         // The forward cells of a row of x are neighbours in flat order, so their members are
         // one run of indices: the rest of this cell and the next one in x, then three cells of
         // the next row in y, then three of each of three rows in the next layer.
@@ -421,7 +475,8 @@ impl Search<'_> {
             let mut start = range.start;
             if let Some(centres) = &self.centres {
                 // Whole blocks read the centres straight from their columns.
-                let range2 = Lanes::<N>::splat(centres.range * centres.range);
+                let centre_range = centres.range + shares[i];
+                let range2 = Lanes::<N>::splat(centre_range * centre_range);
                 while start + N <= range.end {
                     let rj = V3::new(
                         Lanes::from_fn(|l| centres.x[start + l]),
@@ -441,7 +496,7 @@ impl Search<'_> {
                 let g = j.map(|j| &states[j]);
                 let rj = V3::gather(g.map(|g| g.position));
                 let (radius_j, half_j) = (Lanes(g.map(|g| g.radius)), Lanes(g.map(|g| g.half_shaft)));
-                let centre_range = radius_i + radius_j + skin + half_i + half_j;
+                let centre_range = radius_i + radius_j + share_i + Lanes(j.map(|j| shares[j])) + half_i + half_j;
                 let within = Lanes::lt((ri - rj).length_squared(), centre_range * centre_range);
                 for (l, &j) in j.iter().enumerate() {
                     if l < filled {
@@ -462,7 +517,7 @@ impl Search<'_> {
             let g = j.map(|j| &states[j]);
             let (rj, uj) = (V3::gather(g.map(|g| g.position)), V3::gather(g.map(|g| g.axis)));
             let (radius_j, half_j) = (Lanes(g.map(|g| g.radius)), Lanes(g.map(|g| g.half_shaft)));
-            let contact_range = radius_i + radius_j + skin;
+            let contact_range = radius_i + radius_j + share_i + Lanes(j.map(|j| shares[j]));
             let (_, _, separation) = closest_points_of(ri, ui, half_i, rj, uj, half_j);
             let within = Lanes::lt(separation.length_squared(), contact_range * contact_range);
             for (l, &j) in j.iter().enumerate() {
@@ -608,6 +663,7 @@ impl NeighbourList {
         self.wall_offsets = group_offsets(&self.wall_pairs, n, |p| p.particle);
         self.reference_position = vec![DVec3::ZERO; n];
         self.reference_axis = vec![DVec3::ZERO; n];
+        self.reference_share = vec![0.5 * self.skin; n];
         self.builds = 0;
     }
 
@@ -626,12 +682,21 @@ impl NeighbourList {
         }
     }
 
-    /// Put back a list saved by [`Self::state`] for `n` particles, and the arrays' order with it.
-    /// A state that cannot belong to `n` particles (an order that is not a permutation, pairs out
-    /// of range or out of order, lengths that differ) is refused with the reason and leaves both
-    /// untouched.
-    pub fn restore_state(&mut self, arrays: &mut ParticleArrays, n: usize, state: NeighbourState) -> Result<(), String> {
+    /// Put back a list saved by [`Self::state`] and [`Self::shares`] for `n` particles, and the
+    /// arrays' order with it. No shares (a list saved before they existed, which was built with
+    /// one skin) are `skin / 2` each, the shares that list was built with. A state that cannot
+    /// belong to `n` particles (an order that is not a permutation, pairs out of range or out of
+    /// order, lengths that differ, shares that are negative or not finite) is refused with the
+    /// reason and leaves both untouched.
+    pub fn restore_state(&mut self, arrays: &mut ParticleArrays, n: usize, state: NeighbourState, shares: Vec<f64>) -> Result<(), String> {
         state.check(n)?;
+        let shares = if shares.is_empty() { vec![0.5 * self.skin; n] } else { shares };
+        if shares.len() != n {
+            return Err(format!("its neighbour list holds {} skin shares for {n} particles", shares.len()));
+        }
+        if let Some(s) = shares.iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
+            return Err(format!("its neighbour list holds a skin share of {s} m, not a finite distance ≥ 0"));
+        }
         let (pairs, pair_history): (Vec<ParticlePair>, Vec<ContactHistory>) = state.pairs.into_iter().unzip();
         let (wall_pairs, wall_history): (Vec<WallPair>, Vec<WallHistory>) = state.wall_pairs.into_iter().unzip();
         self.pairs = pairs;
@@ -643,6 +708,7 @@ impl NeighbourList {
         self.wall_offsets = group_offsets(&self.wall_pairs, n, |p| p.particle);
         self.reference_position = state.reference_position;
         self.reference_axis = state.reference_axis;
+        self.reference_share = shares;
         self.builds = state.builds;
         arrays.order = state.order;
         arrays.index_ranks();
@@ -733,8 +799,10 @@ mod tests {
         }
     }
 
-    /// The list holds exactly the pairs whose axes come within R_i + R_j + skin (checked against
-    /// every pair), whatever the cell each particle falls in.
+    /// The list holds exactly the pairs whose axes come within R_i + R_j + s_i + s_j (checked
+    /// against every pair), and exactly the walls within R + 2 s_i of an end, whatever the cell
+    /// each particle falls in, with shares from skin/2 to their cap; each share is the rule's for
+    /// the particle's own speed.
     #[test]
     fn lists_exactly_the_pairs_within_reach() {
         let mut geometry = Vec::new();
@@ -749,15 +817,37 @@ mod tests {
             geometry.push(rod(p, u));
         }
         let mut a = arrays(geometry);
-        let mut list = NeighbourList::new(5e-4);
+        // Every fifth rod at rest, the others at up to 3 m/s, so that shares span skin/2 to
+        // their cap.
+        for m in a.motion.iter_mut().enumerate().filter(|(k, _)| k % 5 != 0).map(|(_, m)| m) {
+            m.velocity = DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 3.0;
+            m.angular_velocity = DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 300.0;
+        }
+        let (skin, dt) = (5e-4, 1e-5);
+        let mut list = NeighbourList::new(skin, dt);
         list.rebuild(&mut a, &domain());
-        let g = &a.geometry;
+        let (g, m, shares) = (&a.geometry, &a.motion, list.shares());
+        // Each share is the rule's, from the particle's own motion after the renumbering.
+        for k in 0..g.len() {
+            let speed = m[k].velocity.length() + m[k].angular_velocity.length() * g[k].half_shaft;
+            assert_eq!(
+                shares[k],
+                (speed * (SHARE_HORIZON_STEPS * dt)).clamp(0.5 * skin, LARGEST_SHARE * skin)
+            );
+        }
+        let spread = |f: fn(f64, f64) -> f64| shares.iter().copied().reduce(f).unwrap();
+        assert!(
+            spread(f64::min) == 0.5 * skin
+                && spread(f64::max) == LARGEST_SHARE * skin
+                && shares.iter().any(|&s| s > 0.5 * skin && s < LARGEST_SHARE * skin),
+            "the shares do not span their range"
+        );
         let mut expected = Vec::new();
         for i in 0..g.len() {
             for j in i + 1..g.len() {
                 let cp =
                     crate::segment::closest_points(g[i].position, g[i].axis, g[i].half_shaft, g[j].position, g[j].axis, g[j].half_shaft);
-                if cp.distance() < g[i].radius + g[j].radius + 5e-4 {
+                if cp.distance() < g[i].radius + g[j].radius + shares[i] + shares[j] {
                     expected.push(ParticlePair {
                         first: i as u32,
                         second: j as u32,
@@ -767,6 +857,21 @@ mod tests {
         }
         assert!(expected.len() > 50, "too few pairs to test: {}", expected.len());
         assert_eq!(list.pairs, expected);
+        // Walls: either end-sphere centre within R + 2 s of the wall.
+        let mut expected_walls = Vec::new();
+        for (k, g) in g.iter().enumerate() {
+            for (w, wall) in domain().walls().iter().enumerate() {
+                let ends = [g.position - g.half_shaft * g.axis, g.position + g.half_shaft * g.axis];
+                if ends.iter().any(|&e| wall.distance(e) < g.radius + 2.0 * shares[k]) {
+                    expected_walls.push(WallPair {
+                        particle: k as u32,
+                        wall: w as u8,
+                    });
+                }
+            }
+        }
+        assert!(expected_walls.len() > 10, "too few wall pairs to test: {}", expected_walls.len());
+        assert_eq!(list.wall_pairs, expected_walls);
     }
 
     /// A history follows its physical pair through a rebuild that renumbers the particles.
@@ -778,7 +883,7 @@ mod tests {
             rod(DVec3::new(0.0529, 0.05, 0.05), DVec3::Y),
             rod(DVec3::new(0.0471, 0.05, 0.05), DVec3::Y),
         ]);
-        let mut list = NeighbourList::new(5e-4);
+        let mut list = NeighbourList::new(5e-4, 1e-5);
         list.rebuild(&mut a, &domain());
         // Mark each pair's history with the query rows it joins, antisymmetrically: a history is
         // that of the first particle relative to the second, so swapping them flips its sign.
@@ -806,10 +911,11 @@ mod tests {
         }
     }
 
-    /// A list saved by `state` and restored into fresh arrays and a fresh list is the same list:
-    /// the same pairs and histories in the same order, the same offsets, the same order and
-    /// ranks, the same build count, and the same rebuild decision for a move; a state that does
-    /// not fit the particle count is refused and changes nothing.
+    /// A list saved by `state` and `shares` and restored into fresh arrays and a fresh list is the
+    /// same list: the same pairs and histories in the same order, the same offsets, the same
+    /// order and ranks, the same shares and build count, and the same rebuild decision for a
+    /// move; a state or shares that do not fit the particle count are refused and change
+    /// nothing.
     #[test]
     fn state_restores_the_list_exactly() {
         let mut a = arrays(vec![
@@ -818,22 +924,39 @@ mod tests {
             rod(DVec3::new(0.0471, 0.05, 0.05), DVec3::Y),
             rod(DVec3::new(0.05, 0.05, 0.0012), DVec3::X),
         ]);
-        let mut list = NeighbourList::new(5e-4);
+        let mut list = NeighbourList::new(5e-4, 1e-5);
         list.rebuild(&mut a, &domain());
         for (k, h) in list.pair_history.iter_mut().enumerate() {
             h.tangential = DVec3::new(k as f64 + 1.0, -2.0, 0.5);
         }
         list.wall_history[0][1].rolling = DVec3::new(0.0, 3.0, 0.0);
         let state = list.state(&a.order);
+        let shares = vec![2e-4, 3e-4, 4e-4, 5e-4];
+        list.reference_share = shares.clone();
 
         let mut b = arrays(a.geometry.clone());
-        let mut restored = NeighbourList::new(5e-4);
+        let mut restored = NeighbourList::new(5e-4, 1e-5);
         assert!(
-            restored.restore_state(&mut b, 3, state.clone()).is_err(),
+            restored.restore_state(&mut b, 3, state.clone(), shares[..3].to_vec()).is_err(),
             "three particles cannot hold four"
         );
+        for wrong in [
+            shares[..3].to_vec(),
+            vec![2e-4, -1e-4, 4e-4, 5e-4],
+            vec![2e-4, f64::NAN, 4e-4, 5e-4],
+        ] {
+            let refused = restored.restore_state(&mut b, 4, state.clone(), wrong.clone());
+            assert!(refused.unwrap_err().contains("skin share"), "{wrong:?}");
+        }
         assert_eq!(restored.builds, 0);
-        restored.restore_state(&mut b, 4, state).unwrap();
+        // A state without shares (from a format before them) was built with one skin.
+        let mut one_skin = NeighbourList::new(5e-4, 1e-5);
+        one_skin
+            .restore_state(&mut arrays(a.geometry.clone()), 4, state.clone(), Vec::new())
+            .unwrap();
+        assert_eq!(one_skin.shares(), &[2.5e-4; 4]);
+        restored.restore_state(&mut b, 4, state, shares.clone()).unwrap();
+        assert_eq!(restored.shares(), &shares[..]);
         assert_eq!((&restored.pairs, &restored.pair_history), (&list.pairs, &list.pair_history));
         assert_eq!(
             (&restored.wall_pairs, &restored.wall_history),
@@ -848,7 +971,7 @@ mod tests {
             (&list.second_pairs, &list.wall_offsets)
         );
         assert_eq!((&b.order, &b.rank, restored.builds), (&a.order, &a.rank, list.builds));
-        for shift in [1e-4, 3e-4] {
+        for shift in [1e-4, 2.2e-4, 3e-4, 4.5e-4, 6e-4] {
             let moved: Vec<ParticleGeometry> = a
                 .geometry
                 .iter()
@@ -861,13 +984,99 @@ mod tests {
         }
     }
 
+    /// Every pair in contact is listed as long as each particle has moved less than its own share.
+    /// 300 rods, a fifth at rest and the others at up to 3 m/s, so that shares differ: the
+    /// unlisted pairs closest to their listing reach `R_i + R_j + s_i + s_j` are driven straight
+    /// at each other, each rod by 0.98 of its share (the sharpest case of the bound), the rest
+    /// turned so that an end moves by that much; then every pair is checked. A move of 1.02 of the
+    /// share of any one particle calls for a rebuild.
+    #[test]
+    fn no_contact_is_missed_while_each_particle_stays_within_its_share() {
+        let mut seed = 777u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut geometry = Vec::new();
+        for _ in 0..300 {
+            let p = DVec3::new(next(), next(), next()) * 0.05 + 0.025;
+            geometry.push(rod(p, DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5)));
+        }
+        let mut a = arrays(geometry);
+        for m in a.motion.iter_mut().enumerate().filter(|(k, _)| k % 5 != 0).map(|(_, m)| m) {
+            m.velocity = DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 3.0;
+        }
+        let mut list = NeighbourList::new(5e-4, 1e-5);
+        list.rebuild(&mut a, &domain());
+        let built = a.geometry.clone();
+        let shares = list.shares().to_vec();
+        let closest = |g: &[ParticleGeometry], i: usize, j: usize| {
+            crate::segment::closest_points(g[i].position, g[i].axis, g[i].half_shaft, g[j].position, g[j].axis, g[j].half_shaft)
+        };
+        // Unlisted pairs by how far outside their reach they are, closest first.
+        let mut unlisted = Vec::new();
+        for i in 0..built.len() {
+            for j in i + 1..built.len() {
+                let pair = ParticlePair {
+                    first: i as u32,
+                    second: j as u32,
+                };
+                if list.pairs.binary_search(&pair).is_err() {
+                    let outside = closest(&built, i, j).distance() - built[i].radius - built[j].radius - shares[i] - shares[j];
+                    unlisted.push((outside, i, j));
+                }
+            }
+        }
+        unlisted.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut moved = built.clone();
+        let mut done = vec![false; built.len()];
+        let mut driven = 0;
+        for &(outside, i, j) in &unlisted {
+            if outside < 0.05 * (shares[i] + shares[j]) && !done[i] && !done[j] {
+                let toward = closest(&built, i, j).separation.normalize();
+                moved[i].position += 0.98 * shares[i] * toward;
+                moved[j].position -= 0.98 * shares[j] * toward;
+                done[i] = true;
+                done[j] = true;
+                driven += 1;
+            }
+        }
+        for (k, g) in moved.iter_mut().enumerate().filter(|(k, _)| !done[*k]) {
+            // An end moves by 2 h sin(θ/2) in a turn by θ.
+            let theta = 2.0 * (0.98 * shares[k] / (2.0 * g.half_shaft)).asin();
+            g.axis = glam::DQuat::from_axis_angle(g.axis.any_orthonormal_vector(), theta) * g.axis;
+        }
+        assert!(driven >= 10, "too few pairs near their reach to test: {driven}");
+        assert!(!list.needs_rebuild(&moved), "moves within every share called for a rebuild");
+        let mut closer = 0;
+        for i in 0..moved.len() {
+            for j in i + 1..moved.len() {
+                let gap = closest(&moved, i, j).distance() - moved[i].radius - moved[j].radius;
+                closer += (gap < 0.1 * (shares[i] + shares[j])) as usize;
+                if gap < 0.0 {
+                    let pair = ParticlePair {
+                        first: i as u32,
+                        second: j as u32,
+                    };
+                    assert!(list.pairs.binary_search(&pair).is_ok(), "the touching pair {pair:?} is not listed");
+                }
+            }
+        }
+        assert!(closer > 0, "no unlisted pair came near contact: the test is not sharp");
+        for k in [0, 150, 299] {
+            let mut over = built.clone();
+            over[k].position.x += 1.02 * shares[k];
+            assert!(list.needs_rebuild(&over), "a move past the share of particle {k} kept the list");
+        }
+    }
+
     /// The rebuild criterion: a translation below skin/2 keeps the list; a rotation that sweeps a
     /// rod's end by more than skin/2 while its centre stays put triggers a rebuild.
     #[test]
     fn rebuild_criterion_counts_rotation() {
         let skin = 5e-4;
         let mut a = arrays(vec![rod(DVec3::splat(0.05), DVec3::X), rod(DVec3::splat(0.02), DVec3::Z)]);
-        let mut list = NeighbourList::new(skin);
+        let mut list = NeighbourList::new(skin, 1e-5);
         list.rebuild(&mut a, &domain());
         a.geometry[0].position.x += 0.49 * 0.5 * skin;
         assert!(!list.needs_rebuild(&a.geometry));
