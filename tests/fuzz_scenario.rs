@@ -24,6 +24,10 @@
 //! of it; that leaves room under a minute on a slower CI machine. Shrinking is capped (500 iterations, 30 s) so that a failure is
 //! reported in bounded time as well.
 
+#[path = "common/checkpoint_file.rs"]
+mod checkpoint_file;
+
+use checkpoint_file::{CHECKPOINT_HEADER, checkpoint_file};
 use proptest::prelude::*;
 use proptest::sample::{Index, select};
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
@@ -33,7 +37,7 @@ use spheroflow::input::key_settings::{KeySettings, set_keys};
 use spheroflow::input::parse::{parse_scenario, read_scenario};
 use spheroflow::input::scenario::CreationSpec;
 use spheroflow::input::validate::{RunPlan, validate};
-use spheroflow::run::checkpoint::Checkpoint;
+use spheroflow::run::checkpoint::{Checkpoint, FORMAT_VERSION};
 use spheroflow::run::simulation::Simulation;
 use std::path::{Path, PathBuf};
 use std::sync::LazyLock;
@@ -672,10 +676,6 @@ proptest! {
     }
 }
 
-/// Bytes of the checkpoint header: magic (8), format version (u32), payload length (u64), CRC-32
-/// (u32). Only this layout is relied on, not the payload's, which others change.
-const CHECKPOINT_HEADER: usize = 8 + 4 + 8 + 4;
-
 /// The control scenario started from the checkpoint `bed.ckpt` next to it.
 static CHECKPOINT_SCENARIO: LazyLock<String> =
     LazyLock::new(|| SCENARIO_SEEDS[0].replacen("RandomInsertion(count: 100, seed: 1)", "Checkpoint(path: \"bed.ckpt\")", 1));
@@ -704,16 +704,6 @@ fn checkpoint_plan(dir: &Path) -> RunPlan {
     let mut scenario = parse_scenario(&text, &path).expect("the checkpoint's scenario parses");
     scenario.end_time = 0.1;
     validate(scenario, &path).expect("the checkpoint's scenario is valid")
-}
-
-/// `payload` behind a header that matches it (length and CRC), so that the decoder and the
-/// checks after it see the mutated bytes instead of a checksum mismatch.
-fn with_header(payload: &[u8]) -> Vec<u8> {
-    let mut bytes = CHECKPOINT[..12].to_vec();
-    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    bytes.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
-    bytes.extend_from_slice(payload);
-    bytes
 }
 
 /// One change to a checkpoint's payload.
@@ -779,7 +769,9 @@ proptest! {
             }
         }
         let dir = tempfile::tempdir().unwrap();
-        std::fs::write(dir.path().join("bed.ckpt"), with_header(&payload)).unwrap();
+        // Behind a header that matches it, so that the decoder and the checks after it see the
+        // mutated bytes instead of a checksum mismatch.
+        std::fs::write(dir.path().join("bed.ckpt"), checkpoint_file(FORMAT_VERSION, &payload)).unwrap();
         exercise_scenario(dir.path(), CHECKPOINT_SCENARIO.as_bytes());
         let file = dir.path().join("bed.ckpt");
         if let Ok(checkpoint) = Checkpoint::read(&file)

@@ -10,6 +10,10 @@
 //! forces, the neighbour list and contact histories, the gas and turbulence fields and the
 //! analyses' running sums: leaving out any one of them changes the continued run's bits.
 
+#[path = "common/checkpoint_file.rs"]
+mod checkpoint_file;
+
+use checkpoint_file::{CHECKPOINT_HEADER, checkpoint_file};
 use spheroflow::input::parse::read_scenario;
 use spheroflow::input::validate::validate;
 use spheroflow::output::sample_file::{SAMPLES_FILE, SampleReader};
@@ -449,13 +453,8 @@ fn a_format_2_checkpoint_resumes_as_a_list_with_one_skin() {
     // The payload's last byte is the empty list's length, 0.
     let payload = &bytes[CHECKPOINT_HEADER..bytes.len() - 1];
     assert_eq!(bytes[bytes.len() - 1], 0);
-    let mut old = b"SPHFCKPT".to_vec();
-    old.extend_from_slice(&2u32.to_le_bytes());
-    old.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    old.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
-    old.extend_from_slice(payload);
     let format_2 = dir.path().join("format_2.ckpt");
-    std::fs::write(&format_2, old).unwrap();
+    std::fs::write(&format_2, checkpoint_file(2, payload)).unwrap();
     let read = Checkpoint::read(&format_2).unwrap();
     assert_eq!(read, without);
 
@@ -476,7 +475,3 @@ fn a_format_2_checkpoint_resumes_as_a_list_with_one_skin() {
         .collect();
     assert_eq!(hashes[0], hashes[1]);
 }
-
-/// Bytes of the checkpoint header: magic (8), format version (u32), payload length (u64), CRC-32
-/// (u32).
-const CHECKPOINT_HEADER: usize = 8 + 4 + 8 + 4;
