@@ -12,6 +12,8 @@ pub(crate) struct FaceStencil {
     pub a: usize,
     /// The face's index.
     pub idx: [usize; 3],
+    /// The void fraction on the face ([`GasFields::face_void_fraction`]).
+    pub eps: f64,
     /// The cell below the face along `a`.
     pub lo: [usize; 3],
     /// The cell above the face along `a` (`lo` for a top face).

@@ -17,6 +17,7 @@ mod drag;
 pub mod drag_closure;
 pub mod elliptic;
 mod face_stencil;
+pub mod face_void_fractions;
 pub mod fitted_range;
 pub mod fluid_grid;
 pub mod force_model;

@@ -127,6 +127,7 @@ pub(crate) fn interior_stencil(fields: &GasFields, a: usize, idx: [usize; 3]) ->
     FaceStencil {
         a,
         idx,
+        eps: fields.face_void_fraction(a, idx[0], idx[1], idx[2]),
         lo,
         hi: idx,
         here: near(a, 0),

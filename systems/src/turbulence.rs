@@ -45,6 +45,7 @@
 //! there instead, the same inflow the k–ε equations see.
 
 use crate::convection::Convection;
+use crate::face_void_fractions::FaceVoidFractions;
 use crate::fluid_grid::FluidGrid;
 use crate::gas_fields::GasFields;
 use crate::gas_settings::GasSettings;
@@ -132,6 +133,7 @@ fn advance_cell(
     settings: &GasSettings,
     model: &KEpsilonSettings,
     centre: &[DVec3],
+    face_eps: &FaceVoidFractions,
     cell: usize,
 ) -> (f64, f64) {
     let g = &gas.grid;
@@ -155,12 +157,9 @@ fn advance_cell(
             if upper {
                 face[a] += 1;
             }
-            let velocity = match a {
-                0 => gas.u[gas.x_face(face[0], face[1], face[2])],
-                1 => gas.v[gas.y_face(face[0], face[1], face[2])],
-                _ => gas.w[gas.z_face(face[0], face[1], face[2])],
-            };
-            let eps_face = gas.face_void_fraction(a, face[0], face[1], face[2]);
+            let f = gas.face_index(a, face);
+            let velocity = gas.velocity_component(a)[f];
+            let eps_face = face_eps.on(a)[f];
             let outward = if upper { velocity } else { -velocity };
             let inflow = (-rho * eps_face * outward * area).max(0.0);
             let neighbour = step(g, coords, a, upper, 1);
@@ -265,9 +264,10 @@ pub fn advance_turbulence(gas: &mut GasFields, settings: &GasSettings, model: &K
     let cells = gas.grid.cell_count();
     let fields = &*gas;
     let centre: Vec<DVec3> = (0..cells).into_par_iter().map(|c| fields.cell_velocity(c)).collect();
+    let face_eps = FaceVoidFractions::of(fields);
     let (k, epsilon): (Vec<f64>, Vec<f64>) = (0..cells)
         .into_par_iter()
-        .map(|cell| advance_cell(fields, &old, settings, model, &centre, cell))
+        .map(|cell| advance_cell(fields, &old, settings, model, &centre, &face_eps, cell))
         .unzip();
     let mut new = TurbulenceFields {
         k,

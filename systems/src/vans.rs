@@ -32,6 +32,7 @@
 use crate::conservative_convection::conservative_convection;
 use crate::convection::Convection;
 use crate::face_stencil::FaceStencil;
+use crate::face_void_fractions::FaceVoidFractions;
 use crate::fluid_grid::FluidGrid;
 use crate::gas_fields::GasFields;
 use crate::gas_settings::{ConvectionForm, GasSettings};
@@ -41,34 +42,26 @@ use crate::serial_time::on_one_thread;
 use crate::viscous_stress::viscous_force;
 use rayon::prelude::*;
 
-/// Value of velocity component `a` at face `idx` of `field`, where `idx` may step one face
-/// outside the grid in a direction `b ≠ a`: ghost values mirror the wall (no slip: `−v`), the
-/// inflow plane (no tangential velocity: `−v`) or the outlet (zero gradient: `v`).
+/// How the faces of velocity component `a` are laid out: their count along each axis (one more
+/// than the cells along `a`) and the step between neighbouring faces along each axis in the flat
+/// index of [`GasFields::face_index`].
 #[inline]
-fn face_value(fields: &GasFields, a: usize, idx: [isize; 3], from: [usize; 3]) -> f64 {
-    let dims = fields.grid.dims;
-    let mut c = [0usize; 3];
-    let mut sign = 1.0;
-    for b in 0..3 {
-        let n = if b == a { dims[b] + 1 } else { dims[b] };
-        if idx[b] < 0 || idx[b] >= n as isize {
-            // Outside: only possible across a boundary normal to b ≠ a.
-            let top = b == 2 && idx[b] >= n as isize;
-            sign = if top { 1.0 } else { -1.0 };
-            c[b] = from[b];
-        } else {
-            c[b] = idx[b] as usize;
-        }
-    }
-    sign * fields.velocity_component(a)[fields.face_index(a, c)]
+fn face_layout(g: &FluidGrid, a: usize) -> ([usize; 3], [usize; 3]) {
+    let mut d = g.dims;
+    d[a] += 1;
+    (d, [1, d[0], d[0] * d[1]])
 }
 
-/// Face `(i, j, k)` of component `a` from its flat index.
-#[inline]
-fn face_coords(fields: &GasFields, a: usize, f: usize) -> [usize; 3] {
-    let mut d = fields.grid.dims;
-    d[a] += 1;
-    [f % d[0], (f / d[0]) % d[1], f / (d[0] * d[1])]
+/// Run `f` on every face of component `a`, in parallel over rows of faces along x: `f` gets the
+/// face's flat index, its `(i, j, k)` and its value in `values` (a field on those faces).
+fn for_each_face(g: &FluidGrid, a: usize, values: &mut [f64], f: impl Fn(usize, [usize; 3], &mut f64) + Sync) {
+    let (d, _) = face_layout(g, a);
+    values.par_chunks_mut(d[0]).enumerate().for_each(|(row, out)| {
+        let (j, k) = (row % d[1], row / d[1]);
+        for (i, value) in out.iter_mut().enumerate() {
+            f(row * d[0] + i, [i, j, k], value);
+        }
+    });
 }
 
 /// Whether face `idx` of component `a` is an unknown of the predictor (not a wall or inflow face).
@@ -88,33 +81,35 @@ fn adjacent_cells(g: &FluidGrid, a: usize, idx: [usize; 3]) -> (usize, Option<us
     (g.flat(lo[0], lo[1], lo[2]), above)
 }
 
-/// The predicted velocity `u*` of component `a` at an interior face.
-fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f64 {
+/// The predicted velocity `u*` of component `a` at interior face `idx` (flat index `f`), with
+/// the void fraction `eps` on that face.
+fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3], f: usize, eps: f64) -> f64 {
     let g = &fields.grid;
     let h = g.spacing;
     let dt = s.time_step;
     let rho = s.density;
-    let here = fields.velocity_component(a)[fields.face_index(a, idx)];
-    let at = |offset: [isize; 3]| {
-        let p = [
-            idx[0] as isize + offset[0],
-            idx[1] as isize + offset[1],
-            idx[2] as isize + offset[2],
-        ];
-        face_value(fields, a, p, idx)
+    let (n, stride) = face_layout(g, a);
+    let u = fields.velocity_component(a);
+    let here = u[f];
+    // `u_a` on the face `d` steps along `b`, where that face lies in the grid.
+    let inside = |b: usize, d: isize| {
+        let m = idx[b] as isize + d;
+        (0..n[b] as isize)
+            .contains(&m)
+            .then(|| u[(f as isize + d * stride[b] as isize) as usize])
     };
-    let unit = |b: usize, d: isize| {
-        let mut o = [0isize; 3];
-        o[b] = d;
-        o
+    // The next face along b, or beyond a boundary (only across one normal to b ≠ a, or the
+    // outlet above a top face) its ghost value: the wall mirrored (no slip: `−u`), the inflow
+    // plane mirrored (no tangential velocity: `−u`), or the outlet's zero gradient (`u`).
+    let at = |b: usize, d: isize| {
+        inside(b, d).unwrap_or_else(|| {
+            let top = b == 2 && d > 0;
+            (if top { 1.0 } else { -1.0 }) * here
+        })
     };
     // The face two steps along b, where it lies inside the grid (the far point of the
     // second-order schemes; outside it, the face falls back to upwind).
-    let beyond = |b: usize, d: isize| {
-        let n = if b == a { g.dims[b] + 1 } else { g.dims[b] } as isize;
-        let m = idx[b] as isize + d;
-        (0..n).contains(&m).then(|| at(unit(b, d)))
-    };
+    let beyond = inside;
     // The two cells this face separates (the top face has only the one below).
     let mut lo = idx;
     lo[a] -= 1;
@@ -122,7 +117,6 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
     let (cell_lo, above) = adjacent_cells(g, a, idx);
     let top_face = above.is_none();
     let cell_hi = above.unwrap_or(cell_lo);
-    let eps = fields.face_void_fraction(a, idx[0], idx[1], idx[2]);
     let ex = &fields.exchange;
     let beta = 0.5 * (ex.beta[cell_lo] + ex.beta[cell_hi]);
     let beta_up = 0.5 * (ex.beta_velocity[cell_lo][a] + ex.beta_velocity[cell_hi][a]);
@@ -132,7 +126,7 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
     let mut neighbours = [[0.0; 2]; 3];
     let mut far = [[None; 2]; 3];
     for b in 0..3 {
-        let (minus, plus) = (at(unit(b, -1)), at(unit(b, 1)));
+        let (minus, plus) = (at(b, -1), at(b, 1));
         neighbours[b] = [minus, plus];
         far[b] = [beyond(b, -2), beyond(b, 2)];
         // Velocity component b at this face: own value, or the mean of the four b-faces around it.
@@ -163,6 +157,7 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f6
     let stencil = FaceStencil {
         a,
         idx,
+        eps,
         lo,
         hi,
         here,
@@ -185,16 +180,17 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
     let h = g.spacing;
     let dt = settings.time_step;
 
+    let eps = FaceVoidFractions::of(fields);
+
     // Predictor.
-    let mut predicted: [Vec<f64>; 3] = on_one_thread(|| [fields.u.clone(), fields.v.clone(), fields.w.clone()]);
+    let mut predicted: [Vec<f64>; 3] = on_one_thread(|| [0, 1, 2].map(|a| vec![0.0; fields.velocity_component(a).len()]));
     for (a, out) in predicted.iter_mut().enumerate() {
-        let snapshot = &*fields;
-        out.par_iter_mut().enumerate().for_each(|(f, value)| {
-            let idx = face_coords(snapshot, a, f);
+        let (snapshot, eps) = (&*fields, eps.on(a));
+        for_each_face(&g, a, out, |f, idx, value| {
             *value = if is_free_face(snapshot, a, idx) {
-                predict(snapshot, settings, a, idx)
+                predict(snapshot, settings, a, idx, f, eps[f])
             } else if a == 2 && idx[2] == 0 {
-                settings.inflow_velocity / snapshot.face_void_fraction(2, idx[0], idx[1], 0)
+                settings.inflow_velocity / eps[f]
             } else {
                 0.0
             };
@@ -202,27 +198,26 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
     }
 
     // Face coefficients ε a / h² of the pressure equation (zero on walls and the inflow face).
-    let coefficient = |a: usize, idx: [usize; 3]| -> f64 {
-        if !is_free_face(fields, a, idx) {
-            return 0.0;
-        }
-        let (below, above) = adjacent_cells(&g, a, idx);
-        let beta = 0.5 * (fields.exchange.beta[below] + fields.exchange.beta[above.unwrap_or(below)]);
-        let eps = fields.face_void_fraction(a, idx[0], idx[1], idx[2]);
-        // The top face's neighbour is the outlet half a cell away; the ghost formulation of the
-        // solver doubles the coefficient there, so it is given for a full cell here.
-        eps * eps / (settings.density * eps / dt + beta) / (h[a] * h[a])
-    };
-    let faces = |a: usize, len: usize| -> Vec<f64> {
-        (0..len)
-            .into_par_iter()
-            .map(|f| coefficient(a, face_coords(fields, a, f)))
-            .collect()
+    let faces = |a: usize| -> Vec<f64> {
+        let mut out = vec![0.0; fields.velocity_component(a).len()];
+        let eps = eps.on(a);
+        for_each_face(&g, a, &mut out, |f, idx, value| {
+            if !is_free_face(fields, a, idx) {
+                return;
+            }
+            let (below, above) = adjacent_cells(&g, a, idx);
+            let beta = 0.5 * (fields.exchange.beta[below] + fields.exchange.beta[above.unwrap_or(below)]);
+            let eps = eps[f];
+            // The top face's neighbour is the outlet half a cell away; the ghost formulation of the
+            // solver doubles the coefficient there, so it is given for a full cell here.
+            *value = eps * eps / (settings.density * eps / dt + beta) / (h[a] * h[a]);
+        });
+        out
     };
     let c = FaceCoefficients {
-        x: faces(0, fields.u.len()),
-        y: faces(1, fields.v.len()),
-        z: faces(2, fields.w.len()),
+        x: faces(0),
+        y: faces(1),
+        z: faces(2),
     };
 
     // Right-hand side: −(∇·(ε u*) + (εⁿ⁺¹ − εⁿ)/Δt), since the solver's operator is −∇·(c∇).
@@ -230,8 +225,10 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
         .into_par_iter()
         .map(|cell| {
             let [i, j, k] = g.coords(cell);
-            let flux =
-                |a: usize, idx: [usize; 3]| fields.face_void_fraction(a, idx[0], idx[1], idx[2]) * predicted[a][fields.face_index(a, idx)];
+            let flux = |a: usize, idx: [usize; 3]| {
+                let f = fields.face_index(a, idx);
+                eps.on(a)[f] * predicted[a][f]
+            };
             let div = (flux(0, [i + 1, j, k]) - flux(0, [i, j, k])) / h.x
                 + (flux(1, [i, j + 1, k]) - flux(1, [i, j, k])) / h.y
                 + (flux(2, [i, j, k + 1]) - flux(2, [i, j, k])) / h.z;
@@ -257,19 +254,17 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
             1 => &c.y,
             _ => &c.z,
         };
-        let snapshot = &*fields;
-        out.par_iter_mut().enumerate().for_each(|(f, value)| {
-            let idx = face_coords(snapshot, a, f);
+        let eps = eps.on(a);
+        for_each_face(&g, a, out, |f, idx, value| {
             if coefficients[f] == 0.0 {
                 return;
             }
-            let eps = snapshot.face_void_fraction(a, idx[0], idx[1], idx[2]);
             let (cell_below, cell_above) = adjacent_cells(&g, a, idx);
             let below = correction[cell_below];
             // Beyond the top face: the ghost value −δp of the fixed outlet pressure.
             let above = cell_above.map_or(-below, |c| correction[c]);
             // c = ε a / h², so a ∇δp = (c h²/ε)(above − below)/h = c h (above − below)/ε.
-            *value -= coefficients[f] * h[a] * (above - below) / eps;
+            *value -= coefficients[f] * h[a] * (above - below) / eps[f];
         });
     }
     let [u, v, w] = predicted;
@@ -291,6 +286,18 @@ mod tests {
     use crate::gas_settings::{DistributorShear, GasNumerics, ViscousStress};
     use glam::DVec3;
     use std::f64::consts::PI;
+
+    /// Face `(i, j, k)` of component `a` from its flat index.
+    fn face_coords(fields: &GasFields, a: usize, f: usize) -> [usize; 3] {
+        let (d, _) = face_layout(&fields.grid, a);
+        [f % d[0], (f / d[0]) % d[1], f / (d[0] * d[1])]
+    }
+
+    /// [`predict`] at face `idx` of component `a`, with the face's index and void fraction.
+    fn predict_at(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3]) -> f64 {
+        let eps = fields.face_void_fraction(a, idx[0], idx[1], idx[2]);
+        predict(fields, s, a, idx, fields.face_index(a, idx), eps)
+    }
 
     /// An inviscid gas at rest in pressure, without gravity or particles, on 5 × 3 × `n` cells,
     /// the column `n` cells of `1/n` high.
@@ -330,7 +337,7 @@ mod tests {
             .map(|(k, z)| {
                 let idx = [2, 1, k];
                 let here = gas.velocity_component(a)[gas.face_index(a, idx)];
-                let derivative = (here - predict(gas, s, a, idx)) / (s.time_step * carrier(here));
+                let derivative = (here - predict_at(gas, s, a, idx)) / (s.time_step * carrier(here));
                 (derivative - exact(z)).abs()
             })
             .fold(0.0, f64::max)
@@ -428,7 +435,7 @@ mod tests {
             gas.turbulence = Some(turbulence);
             let h = grid.spacing.z;
             let expected = u * (1.0 - 2.0 * settings.time_step * mu_eff / (settings.density * h * h));
-            let got = predict(&gas, &settings, 0, [2, 1, 0]);
+            let got = predict_at(&gas, &settings, 0, [2, 1, 0]);
             assert!(
                 (got / expected - 1.0).abs() < 1e-12,
                 "{shear:?}, {viscous_stress:?}: {got} against {expected}"
@@ -495,7 +502,7 @@ mod tests {
                         conservative += (above * (upper - here) - below * (lower - here)) / h;
                     }
                     conservative /= gas.face_void_fraction(a, idx[0], idx[1], idx[2]);
-                    let advective = (here - predict(&gas, &s, a, idx)) / s.time_step;
+                    let advective = (here - predict_at(&gas, &s, a, idx)) / s.time_step;
                     let gradient = velocity_gradient(x);
                     let exact: f64 = (0..3).map(|b| velocity(x)[b] * gradient[a][b]).sum();
                     largest[0] = largest[0].max((advective - exact).abs());

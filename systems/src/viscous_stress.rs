@@ -39,7 +39,7 @@ pub(crate) fn viscous_force(fields: &GasFields, s: &GasSettings, stencil: &FaceS
 /// `ε_face (μ ∇²u_a + ∇·(μ_t ∇u_a))`, each axis by central differences.
 fn laplacian(fields: &GasFields, s: &GasSettings, st: &FaceStencil) -> f64 {
     let h = fields.grid.spacing;
-    let eps = fields.face_void_fraction(st.a, st.idx[0], st.idx[1], st.idx[2]);
+    let eps = st.eps;
     let turbulence = fields.turbulence.as_ref();
     let here = st.here;
     let mut laplacian = 0.0;
