@@ -7,7 +7,6 @@
 //! fixed (within one gas step, or one k–ε step), so every reader gets the same bits as before.
 
 use crate::gas_fields::GasFields;
-use rayon::prelude::*;
 
 /// `ε` on the faces normal to x, y and z, indexed as [`GasFields::velocity_component`].
 #[derive(Clone, Debug, PartialEq)]
@@ -16,17 +15,10 @@ pub struct FaceVoidFractions([Vec<f64>; 3]);
 impl FaceVoidFractions {
     /// The face values of `fields.void_fraction` now.
     pub fn of(fields: &GasFields) -> Self {
-        let [nx, ny, nz] = fields.grid.dims;
         let axis = |a: usize| {
-            let mut d = [nx, ny, nz];
-            d[a] += 1;
-            let row = d[0];
-            let mut values = vec![0.0; d[0] * d[1] * d[2]];
-            values.par_chunks_mut(row).enumerate().for_each(|(r, out)| {
-                let (j, k) = (r % d[1], r / d[1]);
-                for (i, value) in out.iter_mut().enumerate() {
-                    *value = fields.face_void_fraction(a, i, j, k);
-                }
+            let mut values = vec![0.0; fields.velocity_component(a).len()];
+            fields.grid.for_each_face(a, &mut values, |_, [i, j, k], value| {
+                *value = fields.face_void_fraction(a, i, j, k);
             });
             values
         };
@@ -62,8 +54,7 @@ mod tests {
         }
         let faces = FaceVoidFractions::of(&fields);
         for a in 0..3 {
-            let mut d = grid.dims;
-            d[a] += 1;
+            let (d, _) = grid.face_layout(a);
             assert_eq!(faces.on(a).len(), d[0] * d[1] * d[2]);
             for k in 0..d[2] {
                 for j in 0..d[1] {

@@ -4,6 +4,7 @@
 
 use bevy_ecs::resource::Resource;
 use glam::DVec3;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Geometry of the gas grid.
@@ -82,6 +83,29 @@ impl FluidGrid {
             c[a] = (f as usize).min(self.dims[a] - 1);
         }
         Some(self.flat(c[0], c[1], c[2]))
+    }
+
+    /// How the faces normal to axis `a` are laid out: their count along each axis (one more than
+    /// the cells along `a`) and the step between neighbouring faces along each axis in their flat
+    /// index, `i` fastest (as `GasFields::face_index` numbers them).
+    #[inline]
+    pub fn face_layout(&self, a: usize) -> ([usize; 3], [usize; 3]) {
+        let mut d = self.dims;
+        d[a] += 1;
+        (d, [1, d[0], d[0] * d[1]])
+    }
+
+    /// Run `f` on every face normal to axis `a`, in parallel over rows of faces along x: `f` gets
+    /// the face's flat index, its `(i, j, k)` and its value in `values` (a field on those faces).
+    /// The rows give `(i, j, k)` without a division per face.
+    pub fn for_each_face(&self, a: usize, values: &mut [f64], f: impl Fn(usize, [usize; 3], &mut f64) + Sync) {
+        let (d, _) = self.face_layout(a);
+        values.par_chunks_mut(d[0]).enumerate().for_each(|(row, out)| {
+            let (j, k) = (row % d[1], row / d[1]);
+            for (i, value) in out.iter_mut().enumerate() {
+                f(row * d[0] + i, [i, j, k], value);
+            }
+        });
     }
 }
 

@@ -42,28 +42,6 @@ use crate::serial_time::on_one_thread;
 use crate::viscous_stress::viscous_force;
 use rayon::prelude::*;
 
-/// How the faces of velocity component `a` are laid out: their count along each axis (one more
-/// than the cells along `a`) and the step between neighbouring faces along each axis in the flat
-/// index of [`GasFields::face_index`].
-#[inline]
-fn face_layout(g: &FluidGrid, a: usize) -> ([usize; 3], [usize; 3]) {
-    let mut d = g.dims;
-    d[a] += 1;
-    (d, [1, d[0], d[0] * d[1]])
-}
-
-/// Run `f` on every face of component `a`, in parallel over rows of faces along x: `f` gets the
-/// face's flat index, its `(i, j, k)` and its value in `values` (a field on those faces).
-fn for_each_face(g: &FluidGrid, a: usize, values: &mut [f64], f: impl Fn(usize, [usize; 3], &mut f64) + Sync) {
-    let (d, _) = face_layout(g, a);
-    values.par_chunks_mut(d[0]).enumerate().for_each(|(row, out)| {
-        let (j, k) = (row % d[1], row / d[1]);
-        for (i, value) in out.iter_mut().enumerate() {
-            f(row * d[0] + i, [i, j, k], value);
-        }
-    });
-}
-
 /// Whether face `idx` of component `a` is an unknown of the predictor (not a wall or inflow face).
 #[inline]
 fn is_free_face(fields: &GasFields, a: usize, idx: [usize; 3]) -> bool {
@@ -88,7 +66,7 @@ fn predict(fields: &GasFields, s: &GasSettings, a: usize, idx: [usize; 3], f: us
     let h = g.spacing;
     let dt = s.time_step;
     let rho = s.density;
-    let (n, stride) = face_layout(g, a);
+    let (n, stride) = g.face_layout(a);
     let u = fields.velocity_component(a);
     let here = u[f];
     // `u_a` on the face `d` steps along `b`, where that face lies in the grid.
@@ -186,7 +164,7 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
     let mut predicted: [Vec<f64>; 3] = on_one_thread(|| [0, 1, 2].map(|a| vec![0.0; fields.velocity_component(a).len()]));
     for (a, out) in predicted.iter_mut().enumerate() {
         let (snapshot, eps) = (&*fields, eps.on(a));
-        for_each_face(&g, a, out, |f, idx, value| {
+        g.for_each_face(a, out, |f, idx, value| {
             *value = if is_free_face(snapshot, a, idx) {
                 predict(snapshot, settings, a, idx, f, eps[f])
             } else if a == 2 && idx[2] == 0 {
@@ -201,7 +179,7 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
     let faces = |a: usize| -> Vec<f64> {
         let mut out = vec![0.0; fields.velocity_component(a).len()];
         let eps = eps.on(a);
-        for_each_face(&g, a, &mut out, |f, idx, value| {
+        g.for_each_face(a, &mut out, |f, idx, value| {
             if !is_free_face(fields, a, idx) {
                 return;
             }
@@ -255,7 +233,7 @@ pub fn advance_gas(fields: &mut GasFields, settings: &GasSettings) -> SolveRepor
             _ => &c.z,
         };
         let eps = eps.on(a);
-        for_each_face(&g, a, out, |f, idx, value| {
+        g.for_each_face(a, out, |f, idx, value| {
             if coefficients[f] == 0.0 {
                 return;
             }
@@ -289,7 +267,7 @@ mod tests {
 
     /// Face `(i, j, k)` of component `a` from its flat index.
     fn face_coords(fields: &GasFields, a: usize, f: usize) -> [usize; 3] {
-        let (d, _) = face_layout(&fields.grid, a);
+        let (d, _) = fields.grid.face_layout(a);
         [f % d[0], (f / d[0]) % d[1], f / (d[0] * d[1])]
     }
 
