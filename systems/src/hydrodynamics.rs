@@ -72,10 +72,22 @@ pub fn map_void_fraction(
     if coupling.mode == CouplingMode::OneWay {
         return;
     }
-    let (poses, shapes): (Vec<Pose>, Vec<Shape>) = on_one_thread(|| particles.iter().map(|(p, s)| (*p, *s)).unzip());
     let state = state.as_mut();
     let gas = gas.as_mut();
-    state.mapper.map_bed(&gas.grid, &poses, &shapes, &mut state.solid);
+    // The components' own columns when the particles fill one table (a bed of one kind of
+    // particle); otherwise a copy of them, table after table, in the query's order.
+    let tables: Vec<(&[Pose], &[Shape])> = particles.contiguous_iter().expect("particle components are table-stored").collect();
+    if let [(poses, shapes)] = tables.as_slice() {
+        state.mapper.map_bed(&gas.grid, poses, shapes, &mut state.solid);
+    } else {
+        let (poses, shapes): (Vec<Pose>, Vec<Shape>) = on_one_thread(|| {
+            tables
+                .iter()
+                .flat_map(|(poses, shapes)| poses.iter().copied().zip(shapes.iter().copied()))
+                .unzip()
+        });
+        state.mapper.map_bed(&gas.grid, &poses, &shapes, &mut state.solid);
+    }
     on_one_thread(|| void_fraction(&gas.grid, &state.solid, coupling.void_floor, &mut gas.void_fraction));
     if gas.last_solve.is_none() {
         // The first mapping is the initial state, not a change over one gas step.
@@ -162,13 +174,52 @@ impl LocalGas {
     /// of its cell, or blended over the cells around its centre, [`crate::interpolation`]), with
     /// where it read them.
     pub fn read(fields: &GasFields, interpolation: GasInterpolation, pose: &Pose, velocity: &Velocity) -> (Self, Reading) {
+        Self::read_with(fields, interpolation, pose, velocity, |c| fields.cell_velocity(c))
+    }
+
+    /// [`Self::read`] with the cell-centre gas velocity of cell `c` given by `centre_velocity(c)`
+    /// (worked out once per cell instead of once per particle, [`CellGas`]).
+    fn read_with(
+        fields: &GasFields,
+        interpolation: GasInterpolation,
+        pose: &Pose,
+        velocity: &Velocity,
+        centre_velocity: impl Fn(usize) -> DVec3,
+    ) -> (Self, Reading) {
         let reading = interpolation.reading(&fields.grid, pose.position);
         let gas = Self {
             cell: reading.cell,
             voidage: reading.sample(|c| fields.void_fraction[c]),
-            slip: reading.sample(|c| fields.cell_velocity(c)) - velocity.linear,
+            slip: reading.sample(centre_velocity) - velocity.linear,
         };
         (gas, reading)
+    }
+}
+
+/// Cells per parallel task of [`CellGas::of`].
+const CELL_CHUNK: usize = 512;
+
+/// The gas of every cell as the particles read it, worked out once per coupling step: the
+/// cell-centre velocity ([`GasFields::cell_velocity`]) and the pressure gradient
+/// ([`boundary_half_cells::pressure_gradient`]). A bed has several particles per cell (4.5 per
+/// cell on average in the paper's), so this is cheaper than evaluating both per particle, and
+/// gives the same numbers.
+struct CellGas {
+    velocity: Vec<DVec3>,
+    pressure_gradient: Vec<DVec3>,
+}
+
+impl CellGas {
+    fn of(fields: &GasFields, settings: &GasSettings) -> Self {
+        let (velocity, pressure_gradient) = (0..fields.grid.cell_count())
+            .into_par_iter()
+            .with_min_len(CELL_CHUNK)
+            .map(|c| (fields.cell_velocity(c), boundary_half_cells::pressure_gradient(fields, settings, c)))
+            .unzip();
+        Self {
+            velocity,
+            pressure_gradient,
+        }
     }
 }
 
@@ -205,6 +256,7 @@ pub fn compute_drag(
         gas.exchange = MomentumExchange::zero(gas.grid.cell_count());
         return;
     };
+    let cell_gas = CellGas::of(fields, &settings);
     // Each particle's cell, drag coefficient and velocity, in particle order: its share of the
     // exchange.
     let mut shares: Vec<(Reading, f64, DVec3)> = Vec::new();
@@ -225,7 +277,7 @@ pub fn compute_drag(
                 } else {
                     ShapeDrag::new(shape)
                 };
-                let (local, reading) = LocalGas::read(fields, coupling.interpolation, pose, velocity);
+                let (local, reading) = LocalGas::read_with(fields, coupling.interpolation, pose, velocity, |c| cell_gas.velocity[c]);
                 let d = closure.drag(&properties, &coupling.drag, pose.axis(), local.slip, local.voidage);
                 *state = SlipState {
                     gas: local,
@@ -235,7 +287,7 @@ pub fn compute_drag(
                 };
                 *hydro = HydroForce {
                     drag: d.force,
-                    pressure: -shape.volume() * reading.sample(|c| boundary_half_cells::pressure_gradient(fields, &settings, c)),
+                    pressure: -shape.volume() * reading.sample(|c| cell_gas.pressure_gradient[c]),
                     lift: DVec3::ZERO,
                     torque: DVec3::ZERO,
                 };

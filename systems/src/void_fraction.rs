@@ -214,9 +214,11 @@ impl SatellitePoints {
     /// to within one rounding. When the particle's bounding box lies in one cell (the common case
     /// for cells larger than the rod) the points are skipped and all of `V` goes there, which is
     /// what the points would give. Cost: a bounding-box test, plus for a particle that crosses a
-    /// face `n` rotations and cell look-ups (about 15 flops each; measured about 1 µs per crossing
-    /// particle at `n = 100` on a loaded 2-core machine, where 83 % of randomly placed paper rods
-    /// cross a face of the paper's 15 mm cells).
+    /// face one coordinate and one comparison per point and crossed plane (6 flops each), then a
+    /// few bit operations per 64 points ([`Self::count_by_planes`]); `benches/void_fraction.rs`
+    /// measures about 0.25 µs per particle on one thread at `n = 100` (2026-12-23, a 2-core
+    /// AMD EPYC VM), where 83 % of randomly placed paper rods cross a face of the paper's 15 mm
+    /// cells.
     #[inline(always)]
     pub fn map_particle(&self, grid: &FluidGrid, position: DVec3, orientation: DQuat, out: &mut Vec<CellShare>) {
         let rel = relative(grid, position);
@@ -275,29 +277,33 @@ impl SatellitePoints {
         let planes = [0, 1, 2].map(|a| (first[a] + 1) as f64);
         let mut counts = [0u32; 8];
         let mut first_point = [usize::MAX; 8];
-        // Each point's corner (the side of each crossed plane it lies on), a block of points at
-        // a time: the coordinate loop has no branch, so the compiler runs it on several points
-        // per instruction.
-        let mut corner = [0u8; POINT_BLOCK];
         let n = self.points.len();
+        // A block of up to 64 points at a time: along each crossed axis, one bit per point for
+        // the side of the plane it lies on (the loop has no branch, so the compiler runs it on
+        // several points per instruction); a corner's points are then the AND of its sides'
+        // bits, counted by `count_ones` and the first found by `trailing_zeros`.
         for start in (0..n).step_by(POINT_BLOCK) {
             let len = (n - start).min(POINT_BLOCK);
             let [xs, ys, zs] = [0, 1, 2].map(|c| &self.columns[c][start..start + len]);
-            let corner = &mut corner[..len];
-            corner.fill(0);
+            let block = if len == POINT_BLOCK { u64::MAX } else { (1u64 << len) - 1 };
+            let mut above = [0u64; 3];
             for &a in crossed {
                 let (mx, my, mz, r, plane) = (m.x_axis[a], m.y_axis[a], m.z_axis[a], rel[a], planes[a]);
-                for (((c, &x), &y), &z) in corner.iter_mut().zip(xs).zip(ys).zip(zs) {
+                above[a] = xs.iter().zip(ys).zip(zs).enumerate().fold(0u64, |bits, (k, ((&x, &y), &z))| {
                     let coordinate = r + (mx * x + my * y + mz * z);
-                    *c |= u8::from(coordinate >= plane) << a;
-                }
+                    bits | (u64::from(coordinate >= plane) << k)
+                });
             }
-            for (k, &c) in corner.iter().enumerate() {
-                let c = c as usize;
-                if counts[c] == 0 {
-                    first_point[c] = start + k;
+            // Along an axis not crossed every point lies below the plane (its bits stay 0), so
+            // the corners above it get no points.
+            for c in 0..8usize {
+                let points = (0..3).fold(block, |points, a| points & if (c >> a) & 1 == 1 { above[a] } else { !above[a] });
+                if points != 0 {
+                    if counts[c] == 0 {
+                        first_point[c] = start + points.trailing_zeros() as usize;
+                    }
+                    counts[c] += points.count_ones();
                 }
-                counts[c] += 1;
             }
         }
         let mut corners = [0usize; 8];
@@ -402,8 +408,9 @@ impl ShapeMapping {
     }
 }
 
-/// Satellite points placed per block of [`SatellitePoints::map_particle`]'s counting loop.
-const POINT_BLOCK: usize = 128;
+/// Satellite points placed per block of [`SatellitePoints::map_particle`]'s counting loop: one
+/// bit each in a `u64`.
+const POINT_BLOCK: usize = 64;
 
 /// Particles per parallel task of [`SolidVolumeMapper::map_bed`].
 const CHUNK: usize = 256;
@@ -621,7 +628,9 @@ mod tests {
     /// The plane comparisons give exactly the counts, in the same order, that looking up every
     /// point's cell gives: 20 000 random poses of the paper rod and of a sphere of its volume
     /// around the cell corners of a 15 mm grid (where every particle crosses planes), compared
-    /// share by share, bit for bit.
+    /// share by share, bit for bit; with the default 100 points (a full block of
+    /// [`POINT_BLOCK`] and a part one), 40 (one part block) and 300 (several, the last partly
+    /// filled).
     #[test]
     fn plane_counts_equal_cell_lookups() {
         let grid = FluidGrid {
@@ -638,8 +647,11 @@ mod tests {
             Shape::from_length_and_diameter(0.012, 0.003),
             Shape::from_length_and_diameter(0.0053, 0.0053),
         ];
-        for shape in shapes {
-            let points = SatellitePoints::new(shape, DEFAULT_SATELLITE_POINTS);
+        for (shape, count) in shapes
+            .into_iter()
+            .flat_map(|shape| [(shape, DEFAULT_SATELLITE_POINTS), (shape, 40), (shape, 300)])
+        {
+            let points = SatellitePoints::new(shape, count);
             for _ in 0..10_000 {
                 let position = DVec3::splat(0.03) + 0.012 * DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5);
                 let orientation = DQuat::from_axis_angle(DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize(), 6.3 * next());
