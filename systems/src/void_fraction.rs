@@ -265,15 +265,6 @@ impl SatellitePoints {
     /// (that of each cell's first point).
     #[inline(always)]
     fn count_by_planes(&self, grid: &FluidGrid, rel: DVec3, m: &DMat3, first: [usize; 3], last: [usize; 3], out: &mut Vec<CellShare>) {
-        let mut crossed = [0usize; 3];
-        let mut crossings = 0;
-        for a in 0..3 {
-            if last[a] > first[a] {
-                crossed[crossings] = a;
-                crossings += 1;
-            }
-        }
-        let crossed = &crossed[..crossings];
         let planes = [0, 1, 2].map(|a| (first[a] + 1) as f64);
         let mut counts = [0u32; 8];
         let mut first_point = [usize::MAX; 8];
@@ -287,7 +278,7 @@ impl SatellitePoints {
             let [xs, ys, zs] = [0, 1, 2].map(|c| &self.columns[c][start..start + len]);
             let block = if len == POINT_BLOCK { u64::MAX } else { (1u64 << len) - 1 };
             let mut above = [0u64; 3];
-            for &a in crossed {
+            for a in (0..3).filter(|&a| last[a] > first[a]) {
                 let (mx, my, mz, r, plane) = (m.x_axis[a], m.y_axis[a], m.z_axis[a], rel[a], planes[a]);
                 above[a] = xs.iter().zip(ys).zip(zs).enumerate().fold(0u64, |bits, (k, ((&x, &y), &z))| {
                     let coordinate = r + (mx * x + my * y + mz * z);
@@ -626,11 +617,10 @@ mod tests {
     use super::*;
 
     /// The plane comparisons give exactly the counts, in the same order, that looking up every
-    /// point's cell gives: 20 000 random poses of the paper rod and of a sphere of its volume
-    /// around the cell corners of a 15 mm grid (where every particle crosses planes), compared
-    /// share by share, bit for bit; with the default 100 points (a full block of
-    /// [`POINT_BLOCK`] and a part one), 40 (one part block) and 300 (several, the last partly
-    /// filled).
+    /// point's cell gives: 10 000 random poses each of the paper rod and of a sphere of its volume
+    /// around the cell corners of a 15 mm grid (where every particle crosses planes), with the
+    /// default 100 points (a full block of [`POINT_BLOCK`] and a part one), 40 (one part block)
+    /// and 300 (several, the last partly filled), compared share by share, bit for bit.
     #[test]
     fn plane_counts_equal_cell_lookups() {
         let grid = FluidGrid {
