@@ -146,24 +146,34 @@ fn half_kick<const N: usize>(b: &mut Block<N>, g: DVec3, dt: f64) {
     b.angular_momentum = b.angular_momentum + b.torque.scale(half);
 }
 
+/// The first half on one chunk, `N` particles at a time: half kick, drift, rotor.
+#[inline(always)]
+fn first_half<const N: usize>(chunk: &mut Chunk, g: DVec3, dt: f64) {
+    chunk.blocks::<N>(
+        |b| {
+            half_kick(b, g, dt);
+            b.position = b.position + b.velocity.scale(Lanes::splat(dt));
+            b.orientation = rotate_of(b.orientation, b.angular_momentum, b.inverse_inertia, dt);
+        },
+        true,
+    );
+}
+
+/// The second half on one chunk, `N` particles at a time: half kick with the new forces.
+#[inline(always)]
+fn second_half<const N: usize>(chunk: &mut Chunk, g: DVec3, dt: f64) {
+    chunk.blocks::<N>(|b| half_kick(b, g, dt), false);
+}
+
 /// First half of the step on the arrays: half kick, drift, rotor; the geometry's axis follows
 /// the new orientation.
 pub fn integrate_first_half(mut arrays: ResMut<ParticleArrays>, step: Res<TimeStep>, gravity: Res<Gravity>) {
     let (dt, g) = (step.dt, gravity.0);
     let arrays = arrays.as_mut();
     arrays.published = false;
-    #[inline(always)]
-    fn first<const N: usize>(chunk: &mut Chunk, g: DVec3, dt: f64) {
-        chunk.blocks::<N>(
-            |b| {
-                half_kick(b, g, dt);
-                b.position = b.position + b.velocity.scale(Lanes::splat(dt));
-                b.orientation = rotate_of(b.orientation, b.angular_momentum, b.inverse_inertia, dt);
-            },
-            true,
-        );
-    }
-    for_each_chunk(arrays, |chunk| dispatch(chunk, |c| first::<2>(c, g, dt), |c| first::<4>(c, g, dt)));
+    for_each_chunk(arrays, |chunk| {
+        dispatch(chunk, |c| first_half::<2>(c, g, dt), |c| first_half::<4>(c, g, dt))
+    });
 }
 
 /// Second half of the step on the arrays: half kick with the new forces.
@@ -171,11 +181,117 @@ pub fn integrate_second_half(mut arrays: ResMut<ParticleArrays>, step: Res<TimeS
     let (dt, g) = (step.dt, gravity.0);
     let arrays = arrays.as_mut();
     arrays.published = false;
-    #[inline(always)]
-    fn second<const N: usize>(chunk: &mut Chunk, g: DVec3, dt: f64) {
-        chunk.blocks::<N>(|b| half_kick(b, g, dt), false);
-    }
     for_each_chunk(arrays, |chunk| {
-        dispatch(chunk, |c| second::<2>(c, g, dt), |c| second::<4>(c, g, dt))
+        dispatch(chunk, |c| second_half::<2>(c, g, dt), |c| second_half::<4>(c, g, dt))
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shape::Shape;
+    use glam::DQuat;
+
+    /// The integrator's lanes do what one particle does: both halves of the step on 37 paper rods
+    /// with random states and loads (so the last block of every width is partly empty) give the
+    /// same bits with 2 and 4 lanes as one at a time, and so does the dispatched path this
+    /// processor takes. Exact equality: each lane runs the same IEEE operations in the same order.
+    #[test]
+    fn lanes_give_the_bits_of_one_particle_at_a_time() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut v3 = || DVec3::new(next(), next(), next());
+        let mass = Shape::from_length_and_diameter(0.012, 0.003).mass_properties(1395.0);
+        let n = 37;
+        let orientation: Vec<DQuat> = (0..n).map(|_| DQuat::from_scaled_axis(v3() * 6.0)).collect();
+        let start = ParticleArrays {
+            geometry: (0..n)
+                .map(|k| ParticleGeometry {
+                    position: v3() * 0.1,
+                    axis: orientation[k] * DVec3::Z,
+                    radius: 0.0015,
+                    half_shaft: 0.0045,
+                })
+                .collect(),
+            motion: (0..n)
+                .map(|_| ParticleMotion {
+                    velocity: v3(),
+                    angular_velocity: DVec3::ZERO,
+                    mass: mass.mass,
+                })
+                .collect(),
+            rotation: orientation
+                .iter()
+                .map(|&orientation| ParticleRotation {
+                    orientation,
+                    angular_momentum: v3() * 1e-7,
+                })
+                .collect(),
+            load: (0..n)
+                .map(|_| ParticleLoad {
+                    contact_force: v3() * 1e-2,
+                    contact_torque: v3() * 1e-5,
+                    hydro_force: v3() * 1e-3,
+                    hydro_torque: v3() * 1e-6,
+                })
+                .collect(),
+            mass: vec![mass; n],
+            ..ParticleArrays::default()
+        };
+        let (g, dt) = (DVec3::new(0.0, 0.0, -9.81), 1e-5);
+        let run = |halves: &(dyn Fn(&mut Chunk) + Sync)| {
+            let mut arrays = ParticleArrays {
+                geometry: start.geometry.clone(),
+                motion: start.motion.clone(),
+                rotation: start.rotation.clone(),
+                load: start.load.clone(),
+                mass: start.mass.clone(),
+                ..ParticleArrays::default()
+            };
+            for_each_chunk(&mut arrays, halves);
+            let bits = |v: DVec3| v.to_array().map(f64::to_bits);
+            (0..n)
+                .map(|k| {
+                    let q = arrays.rotation[k].orientation.to_array().map(f64::to_bits);
+                    (
+                        [
+                            bits(arrays.geometry[k].position),
+                            bits(arrays.geometry[k].axis),
+                            bits(arrays.motion[k].velocity),
+                        ],
+                        [bits(arrays.motion[k].angular_velocity), bits(arrays.rotation[k].angular_momentum)],
+                        q,
+                    )
+                })
+                .collect::<Vec<_>>()
+        };
+        let both = |c: &mut Chunk, lanes: usize| match lanes {
+            1 => (first_half::<1>(c, g, dt), second_half::<1>(c, g, dt)),
+            2 => (first_half::<2>(c, g, dt), second_half::<2>(c, g, dt)),
+            _ => (first_half::<4>(c, g, dt), second_half::<4>(c, g, dt)),
+        };
+        let one = run(&|c| {
+            both(c, 1);
+        });
+        assert_ne!(one, run(&|_| {}), "the step moves the particles");
+        for lanes in [2, 4] {
+            assert_eq!(
+                one,
+                run(&|c| {
+                    both(c, lanes);
+                }),
+                "{lanes} lanes"
+            );
+        }
+        let dispatched = run(&|c| {
+            dispatch(c, |c| first_half::<2>(c, g, dt), |c| first_half::<4>(c, g, dt));
+            dispatch(c, |c| second_half::<2>(c, g, dt), |c| second_half::<4>(c, g, dt));
+        });
+        assert_eq!(one, dispatched, "dispatched");
+    }
 }
