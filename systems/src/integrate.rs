@@ -270,24 +270,14 @@ mod tests {
                 })
                 .collect::<Vec<_>>()
         };
-        let both = |c: &mut Chunk, lanes: usize| match lanes {
-            1 => (first_half::<1>(c, g, dt), second_half::<1>(c, g, dt)),
-            2 => (first_half::<2>(c, g, dt), second_half::<2>(c, g, dt)),
-            _ => (first_half::<4>(c, g, dt), second_half::<4>(c, g, dt)),
-        };
-        let one = run(&|c| {
-            both(c, 1);
-        });
-        assert_ne!(one, run(&|_| {}), "the step moves the particles");
-        for lanes in [2, 4] {
-            assert_eq!(
-                one,
-                run(&|c| {
-                    both(c, lanes);
-                }),
-                "{lanes} lanes"
-            );
+        fn both<const N: usize>(c: &mut Chunk, g: DVec3, dt: f64) {
+            first_half::<N>(c, g, dt);
+            second_half::<N>(c, g, dt);
         }
+        let one = run(&|c| both::<1>(c, g, dt));
+        assert_ne!(one, run(&|_| {}), "the step moves the particles");
+        assert_eq!(one, run(&|c| both::<2>(c, g, dt)), "two lanes");
+        assert_eq!(one, run(&|c| both::<4>(c, g, dt)), "four lanes");
         let dispatched = run(&|c| {
             dispatch(c, |c| first_half::<2>(c, g, dt), |c| first_half::<4>(c, g, dt));
             dispatch(c, |c| second_half::<2>(c, g, dt), |c| second_half::<4>(c, g, dt));
