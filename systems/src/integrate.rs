@@ -206,7 +206,8 @@ mod tests {
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         let mut v3 = || DVec3::new(next(), next(), next());
-        let mass = Shape::from_length_and_diameter(0.012, 0.003).mass_properties(1395.0);
+        let rod = Shape::from_length_and_diameter(0.012, 0.003);
+        let mass = rod.mass_properties(1395.0);
         let n = 37;
         let orientation: Vec<DQuat> = (0..n).map(|_| DQuat::from_scaled_axis(v3() * 6.0)).collect();
         let start = ParticleArrays {
@@ -214,8 +215,8 @@ mod tests {
                 .map(|k| ParticleGeometry {
                     position: v3() * 0.1,
                     axis: orientation[k] * DVec3::Z,
-                    radius: 0.0015,
-                    half_shaft: 0.0045,
+                    radius: rod.radius,
+                    half_shaft: rod.half_shaft(),
                 })
                 .collect(),
             motion: (0..n)

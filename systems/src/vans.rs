@@ -439,9 +439,10 @@ mod tests {
     /// The continuity the correction enforces, cell by cell, on a column whose void fraction
     /// changes between the steps: `∇·(ε uⁿ⁺¹) = −(εⁿ⁺¹ − εⁿ)/Δt` with the rate included (Eq. 6),
     /// `∇·(ε uⁿ⁺¹) = 0` with it omitted (CFDEM's `useDDTvoidfraction off`). The divergence is
-    /// the discrete one the pressure equation is built from ([`flux_divergence`]), so both hold to the solve's tolerance: 1e-12 relative residual, checked at 1e-9 of
-    /// the largest rate term `|Δε|/Δt` (about 10 here). Each option must also miss the other's
-    /// balance by that rate term, so a switch that did nothing would fail.
+    /// the discrete one the pressure equation is built from ([`flux_divergence`]), so both hold
+    /// to the solve's tolerance: 1e-12 relative residual, checked at 1e-9 of the largest rate
+    /// term `|Δε|/Δt` (about 10 here). Each option must also miss the other's balance by that
+    /// rate term, so a switch that did nothing would fail.
     #[test]
     fn continuity_holds_with_and_without_the_void_fractions_rate() {
         let n = 8;
