@@ -154,8 +154,13 @@ pub fn incidence_angle(axis: DVec3, slip: DVec3) -> f64 {
 /// Area the spherocylinder projects on a plane normal to the flow at incidence `alpha`,
 /// `A⊥ = πR² + 2Rl |sin α|` (Mema 2019, Eq. 12).
 pub fn crosswise_projected_area(shape: &Shape, alpha: f64) -> f64 {
+    crosswise_area_at_sine(shape, alpha.sin())
+}
+
+/// [`crosswise_projected_area`] from `sin α`.
+fn crosswise_area_at_sine(shape: &Shape, sine: f64) -> f64 {
     let r = shape.radius;
-    PI * r * r + 2.0 * r * shape.shaft * alpha.sin().abs()
+    PI * r * r + 2.0 * r * shape.shaft * sine.abs()
 }
 
 /// Mean area the spherocylinder projects on the planes that contain the flow direction,
@@ -163,8 +168,13 @@ pub fn crosswise_projected_area(shape: &Shape, alpha: f64) -> f64 {
 /// projection on a plane of normal `n` is `πR² + 2Rl √(1 − (u·n)²)`, and `u·n = sin α cos φ` as
 /// `n` turns by `φ` about the flow.
 pub fn lengthwise_projected_area(shape: &Shape, alpha: f64) -> f64 {
+    lengthwise_area_at_sine(shape, alpha.sin())
+}
+
+/// [`lengthwise_projected_area`] from `sin α`.
+fn lengthwise_area_at_sine(shape: &Shape, sine: f64) -> f64 {
     let r = shape.radius;
-    PI * r * r + 4.0 / PI * r * shape.shaft * complete_elliptic_e(alpha.sin().powi(2))
+    PI * r * r + 4.0 / PI * r * shape.shaft * complete_elliptic_e(sine.powi(2))
 }
 
 /// The three sphericities of the Hölzer–Sommerfeld drag coefficient.
@@ -245,11 +255,12 @@ impl ShapeDrag {
         }
     }
 
-    /// The sphericities at incidence `alpha` (Mema 2019, Eqs. 10–12).
+    /// The sphericities at incidence `alpha` (Mema 2019, Eqs. 10–12), both areas from one `sin α`.
     pub fn sphericities(&self, alpha: f64, lengthwise: LengthwiseSphericity) -> Sphericities {
-        let crosswise = self.sphere_section / crosswise_projected_area(&self.shape, alpha);
+        let sine = alpha.sin();
+        let crosswise = self.sphere_section / crosswise_area_at_sine(&self.shape, sine);
         let lengthwise = match lengthwise {
-            LengthwiseSphericity::Exact => self.sphere_section / (self.half_surface - lengthwise_projected_area(&self.shape, alpha)),
+            LengthwiseSphericity::Exact => self.sphere_section / (self.half_surface - lengthwise_area_at_sine(&self.shape, sine)),
             LengthwiseSphericity::Crosswise => crosswise,
         };
         Sphericities {

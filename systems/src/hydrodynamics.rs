@@ -294,7 +294,12 @@ pub fn compute_drag(
                 (reading, d.coefficient, velocity.linear)
             })
             .collect();
-        shares.extend(chunk);
+        // A bed of one kind of particle is one table: its shares are moved, not copied.
+        if shares.is_empty() {
+            shares = chunk;
+        } else {
+            shares.extend(chunk);
+        }
     }
     let gas = gas.as_mut();
     let cells = gas.grid.cell_count();
