@@ -469,8 +469,8 @@ fn first_pass_chunk<const N: usize>(
     }
     let mut start = 0;
     while start < touching_count {
-        // The entries are read in place, field by field: copying the block's entries out first
-        // cost a call to `memcpy` per block, 3 % of the sphere bed's step.
+        // The entries are read in place, field by field: copying a block's entries out compiles
+        // to a call to `memcpy` per block, about 3 % of the sphere bed's step.
         let (filled, entry) = block::<N>(start, touching_count);
         let entry = entry.map(|e| &found[e]);
         let pair = entry.map(|e| pairs[base + e.local]);

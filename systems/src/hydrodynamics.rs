@@ -223,6 +223,16 @@ impl CellGas {
     }
 }
 
+/// Append one table's per-particle results to those of the tables before it, in table order.
+/// A bed of one kind of particle is one table: its results are moved into place, not copied.
+pub fn append_table<T>(all: &mut Vec<T>, table: Vec<T>) {
+    if all.is_empty() {
+        *all = table;
+    } else {
+        all.extend(table);
+    }
+}
+
 /// Add `−F_p / V_cell` of every particle to the explicit force density of its cell, in particle
 /// order (the sum does not depend on the number of threads): the reaction the gas feels of
 /// particle forces other than drag (`f_explicit` of the gas momentum equation). With weights
@@ -294,12 +304,7 @@ pub fn compute_drag(
                 (reading, d.coefficient, velocity.linear)
             })
             .collect();
-        // A bed of one kind of particle is one table: its shares are moved, not copied.
-        if shares.is_empty() {
-            shares = chunk;
-        } else {
-            shares.extend(chunk);
-        }
+        append_table(&mut shares, chunk);
     }
     let gas = gas.as_mut();
     let cells = gas.grid.cell_count();

@@ -14,7 +14,7 @@ use crate::fitted_range::{FittedRange, SANJEEVI_RANGE, ZASTAWNY_RANGE};
 use crate::force_model::{ClosureColumn, ForceModel, Refusal, finite_coefficients};
 use crate::gas_fields::GasFields;
 use crate::gas_settings::GasSettings;
-use crate::hydrodynamics::{Coupling, CouplingMode, SlipState, add_explicit_reaction};
+use crate::hydrodynamics::{Coupling, CouplingMode, SlipState, add_explicit_reaction, append_table};
 use crate::interpolation::Reading;
 use crate::lift_torque_closure::{OrientationFit, SanjeeviLift, ZastawnyLift, lift_force};
 use crate::particle_arrays::PARTICLE_CHUNK;
@@ -137,7 +137,7 @@ pub fn compute_lift(
                 (coupling.interpolation.reading(&grid, pose.position), force)
             })
             .collect();
-        per_particle.extend(chunk);
+        append_table(&mut per_particle, chunk);
     }
     if coupling.mode == CouplingMode::TwoWay {
         add_explicit_reaction(gas.as_mut(), per_particle);

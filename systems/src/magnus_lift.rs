@@ -26,7 +26,7 @@ use crate::fitted_range::FittedRange;
 use crate::force_model::{ForceModel, Refusal};
 use crate::gas_fields::GasFields;
 use crate::gas_settings::GasSettings;
-use crate::hydrodynamics::{Coupling, CouplingMode, SlipState, add_explicit_reaction};
+use crate::hydrodynamics::{Coupling, CouplingMode, SlipState, add_explicit_reaction, append_table};
 use crate::interpolation::Reading;
 use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::rotational_torque::relative_rotation;
@@ -138,7 +138,7 @@ pub fn compute_magnus_lift(
                 (coupling.interpolation.reading(&fields.grid, pose.position), force)
             })
             .collect();
-        per_particle.extend(chunk);
+        append_table(&mut per_particle, chunk);
     }
     if coupling.mode == CouplingMode::TwoWay {
         add_explicit_reaction(gas.as_mut(), per_particle);
