@@ -30,6 +30,10 @@ enum Command {
         /// (repeatable; applied in order, then the scenario is checked as usual).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Also say how the bed would be split over this many processes (`mpirun -np N`): the
+        /// blocks, and the particles each would own and hold as ghosts at the start.
+        #[arg(long, value_name = "N")]
+        ranks: Option<usize>,
     },
     /// Run a scenario.
     Run {
@@ -219,12 +223,36 @@ enum Command {
     },
 }
 
+/// The processes of this MPI job, and the universe that ends MPI when dropped (kept by the caller
+/// to the end of its command): one process, as any run, unless started by `mpirun -np N`, N > 1.
+#[cfg(feature = "mpi")]
+fn mpi_processes() -> anyhow::Result<(Option<mpi::environment::Universe>, spheroflow::run::processes::Processes)> {
+    Ok(match spheroflow::run::processes::start_mpi()? {
+        Some((universe, group)) => (Some(universe), spheroflow::run::processes::Processes(Some(group))),
+        None => (None, Default::default()),
+    })
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Check { scenario, set } => plan(&scenario, &set).and_then(|plan| {
+        Command::Check { scenario, set, ranks } => plan(&scenario, &set).and_then(|plan| {
+            let split = match ranks {
+                Some(ranks) => {
+                    // The particles at the start, where they can be made here (not from a
+                    // checkpoint an earlier run has still to write).
+                    let positions = Simulation::new(plan.clone(), 1)
+                        .ok()
+                        .map(|mut sim| sim.snapshot().iter().map(|p| p.pose.position).collect::<Vec<_>>());
+                    let report = spheroflow::commands::check::decomposition_report(&plan, ranks, positions.as_deref())
+                        .with_context(|| format!("{}: --ranks {ranks}", scenario.display()))?;
+                    Some(report)
+                }
+                None => None,
+            };
             let sim = Simulation::with_particles(plan, &[], 1)?;
             print!("{}", spheroflow::commands::check::report(&sim));
+            print!("{}", split.unwrap_or_default());
             Ok(())
         }),
         Command::Run {
@@ -233,7 +261,15 @@ fn main() -> ExitCode {
             out,
             resume,
             threads: t,
-        } => plan(&scenario, &set).and_then(|plan| run(plan, &scenario, out, resume.as_deref(), t)),
+        } => plan(&scenario, &set).and_then(|plan| {
+            // Under `mpirun -np N` (N > 1) of an MPI build, this process runs its block of the bed;
+            // the universe ends MPI when the run is over.
+            #[cfg(feature = "mpi")]
+            let (_universe, processes) = mpi_processes()?;
+            #[cfg(not(feature = "mpi"))]
+            let processes = Default::default();
+            run(plan, &scenario, out, resume.as_deref(), t, processes)
+        }),
         Command::Analyze {
             run_dir,
             from,
@@ -376,8 +412,16 @@ fn main() -> ExitCode {
             if tile_x > 1 {
                 spheroflow::commands::bench::tile_along_x(&mut plan, tile_x)?;
             }
-            let report = spheroflow::commands::bench::bench(plan, threads(t)?, warmup, steps, repeats)?;
-            print!("{}", report.render());
+            // Under `mpirun -np N` of an MPI build, every process benchmarks its block and the
+            // first reports.
+            #[cfg(feature = "mpi")]
+            let (_universe, processes) = mpi_processes()?;
+            #[cfg(not(feature = "mpi"))]
+            let processes = spheroflow::run::processes::Processes::default();
+            let report = spheroflow::commands::bench::bench(plan, threads(t)?, warmup, steps, repeats, &processes)?;
+            if processes.writes_outputs() {
+                print!("{}", report.render());
+            }
             Ok(())
         }),
         Command::Closures {

@@ -1133,3 +1133,27 @@ fn guards_at_the_limits_are_accepted() {
     let control = load(&case_file("control_valid.ron")).expect("the control is valid");
     assert_eq!(control.scenario.guards, spheroflow_systems::stability::GuardSpec::default());
 }
+
+/// `check --ranks N` for a count that would cut the box into blocks thinner than the contact
+/// reach (L + 3 skin) is refused, naming the file, the split closest to working and both widths:
+/// 25 processes cut the README's 0.06 m box into 5 × 5 blocks 12 mm wide, under the paper rod's
+/// 13.5 mm. No process count is refused silently, and 0 processes is refused too.
+#[test]
+fn a_process_count_too_large_for_the_box_is_refused_with_the_numbers() {
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/settle_small.ron");
+    let check_ranks = |n: &str| {
+        Outcome::of(
+            Command::new(env!("CARGO_BIN_EXE_spheroflow"))
+                .arg("check")
+                .arg(&scenario)
+                .args(["--ranks", n]),
+        )
+    };
+    let refused = check_ranks("25");
+    refused.assert_refused();
+    refused.assert_says(&scenario.display().to_string());
+    refused.assert_says("25 processes cannot split this box: the best split, 5 × 5 blocks");
+    refused.assert_says("1.2000e-2 m wide, thinner than the contact reach 1.3500e-2 m");
+    check_ranks("0").assert_refused();
+    check_ranks("4").assert_accepted();
+}

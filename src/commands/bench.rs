@@ -4,12 +4,15 @@
 
 use crate::input::validate::RunPlan;
 use crate::run::cadence::GUARD_INTERVAL_WITHOUT_GAS;
+use crate::run::processes::Processes;
 use crate::run::simulation::Simulation;
 use anyhow::Result;
 use spheroflow_systems::contact::ContactResults;
+use spheroflow_systems::decomposed_bed::{DecomposedBed, whole_bed_contacts, whole_bed_listed_pairs};
 use spheroflow_systems::neighbours::NeighbourList;
 use spheroflow_systems::schedule::{Phase, PhaseTimings};
 use std::fmt::Write as _;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Result of a benchmark.
@@ -17,8 +20,14 @@ use std::time::Instant;
 pub struct BenchReport {
     /// Particles in the bed.
     pub particles: usize,
-    /// Threads used.
+    /// Threads used (per process).
     pub threads: usize,
+    /// Processes the bed is split over (1 unless an MPI job's).
+    pub processes: usize,
+    /// Share of the wall time the first process spent communicating (exchanging ghosts and
+    /// migrants, gathering the published state, agreeing on rebuilds), waiting for the others
+    /// included; `None` on one process.
+    pub communication_share: Option<f64>,
     /// Particle-steps per second of each repeat, sorted.
     pub throughputs: Vec<f64>,
     /// Share of wall time per phase over all repeats, in [`Phase::ORDER`] order.
@@ -90,6 +99,14 @@ impl BenchReport {
         let mut s = String::new();
         let _ = writeln!(s, "particles            {}", self.particles);
         let _ = writeln!(s, "threads              {}", self.threads);
+        if let Some(share) = self.communication_share {
+            let _ = writeln!(
+                s,
+                "processes            {} (MPI), communicating {:.1} % of the step (waiting for the others included)",
+                self.processes,
+                100.0 * share
+            );
+        }
         let _ = writeln!(
             s,
             "particle-steps/s     median {:.3e} (min {:.3e}, max {:.3e}, {} repeats)",
@@ -228,9 +245,13 @@ pub fn tile_along_x(plan: &mut RunPlan, copies: usize) -> Result<()> {
     Ok(())
 }
 
-/// Run `repeats` batches of `steps` steps after `warmup` steps and measure each batch.
-pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: usize) -> Result<BenchReport> {
+/// Run `repeats` batches of `steps` steps after `warmup` steps and measure each batch, on the
+/// processes `processes` (each process of an MPI job runs this, and the first reports).
+pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: usize, processes: &Processes) -> Result<BenchReport> {
     let mut sim = Simulation::new(plan, threads)?;
+    if let Some(group) = &processes.0 {
+        sim.decompose(Arc::clone(group))?;
+    }
     let particles = sim.particle_count();
     sim.steps(warmup);
     sim.enable_timings();
@@ -244,11 +265,19 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
     let mut serial = [0.0; Phase::ORDER.len()];
     let mut between_steps = 0.0;
     let peak_reset = reset_peak_memory();
+    let mut communication = 0.0;
+    let mut stepping = 0.0;
     for _ in 0..repeats.max(1) {
+        if let Some(bed) = sim.resource::<DecomposedBed>() {
+            bed.restart_communication_clock();
+        }
         sim.restart_timings();
         let start = Instant::now();
         sim.steps(steps);
-        throughputs.push((steps as f64 * particles as f64) / start.elapsed().as_secs_f64());
+        let elapsed = start.elapsed().as_secs_f64();
+        throughputs.push((steps as f64 * particles as f64) / elapsed);
+        stepping += elapsed;
+        communication += sim.resource::<DecomposedBed>().map_or(0.0, DecomposedBed::communication_seconds);
         let timings = sim.resource::<PhaseTimings>().expect("a timed step keeps phase timings");
         for (total, s) in seconds.iter_mut().zip(timings.seconds) {
             *total += s;
@@ -263,21 +292,30 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
     let total: f64 = seconds.iter().sum::<f64>() + between_steps;
     let step_seconds = particles as f64 / throughputs[throughputs.len() / 2];
     let upkeep = upkeep(&mut sim, step_seconds)?;
+    let decomposed = sim.resource::<DecomposedBed>().is_some();
+    let (listed, touching) = if decomposed {
+        let world = sim.world();
+        (whole_bed_listed_pairs(world), whole_bed_contacts(world).0)
+    } else {
+        let touching = sim
+            .resource::<ContactResults>()
+            .expect("a step keeps its contacts")
+            .contact_count()
+            .0;
+        (neighbour_list(&sim).pairs.len() as u64, touching)
+    };
     Ok(BenchReport {
         particles,
         threads,
+        processes: sim.resource::<DecomposedBed>().map_or(1, |bed| bed.group().size()),
+        communication_share: decomposed.then_some(communication / stepping),
         throughputs,
         phase_share: seconds.map(|s| s / total),
         serial_share: serial.map(|s| s / total),
         between_steps_share: between_steps / total,
         builds: neighbour_list(&sim).builds - builds_before,
-        pairs_per_particle: neighbour_list(&sim).pairs.len() as f64 / particles as f64,
-        contacts_per_particle: sim
-            .resource::<ContactResults>()
-            .expect("a step keeps its contacts")
-            .contact_count()
-            .0 as f64
-            / particles as f64,
+        pairs_per_particle: listed as f64 / particles as f64,
+        contacts_per_particle: touching as f64 / particles as f64,
         bed_height,
         kinetic_per_particle: (kinetic_before, sim.energy().kinetic() / particles as f64),
         peak_memory: peak_memory(),

@@ -1,8 +1,11 @@
-//! `spheroflow check`: the resolved scenario, the systems of the step in order, derived numbers.
+//! `spheroflow check`: the resolved scenario, the systems of the step in order, derived numbers,
+//! and with `--ranks N` how the bed would be split over N processes.
 
 use crate::input::validate::RunPlan;
 use crate::run::simulation::Simulation;
 use crate::run::warm_start::WarmStartRecord;
+use glam::DVec3;
+use spheroflow_systems::decomposition::{Decomposition, DecompositionError, largest_reach};
 use spheroflow_systems::schedule::{Cadence, Phase, Switch};
 use std::fmt::Write as _;
 
@@ -135,4 +138,38 @@ fn switch_on(switch: &Switch, plan: &RunPlan) -> String {
         None => "always on".into(),
         Some(step) => format!("on from step {step}, t = {} s", step as f64 * plan.scenario.time_step),
     }
+}
+
+/// The section `spheroflow check --ranks N` adds: how the bed would be split over `ranks`
+/// processes ([`Decomposition::plan`]), the blocks and their widths, the reach and how many
+/// particles each process would own and hold as ghosts at the start (when the scenario's
+/// particles can be made here: `positions`). A split that leaves a block thinner than the reach
+/// is refused with the numbers.
+pub fn decomposition_report(plan: &RunPlan, ranks: usize, positions: Option<&[DVec3]>) -> Result<String, DecompositionError> {
+    let reach = largest_reach(plan.shape.length(), plan.scenario.neighbour_skin);
+    let split = Decomposition::plan(&plan.domain, ranks, reach)?;
+    let [px, py] = split.blocks();
+    let width = split.block_width();
+    let mut s = format!("\n# decomposition over {ranks} processes\n");
+    let _ = writeln!(
+        s,
+        "blocks in x–y                {px} × {py} (z whole), each {:.4e} × {:.4e} m",
+        width.x, width.y
+    );
+    let _ = writeln!(
+        s,
+        "ghost reach                  {reach:.4e} m (L + 3 skin: the largest a neighbour build lists)"
+    );
+    match positions {
+        Some(positions) => {
+            let _ = writeln!(s, "process   owned   ghosts   (at the start, {} particles)", positions.len());
+            for rank in 0..ranks {
+                let owned = positions.iter().filter(|&&p| split.owner(p) == rank).count();
+                let near = positions.iter().filter(|&&p| split.is_within_reach(rank, p, reach)).count();
+                let _ = writeln!(s, "{rank:>7} {owned:>7} {:>8}", near - owned);
+            }
+        }
+        None => s.push_str("(the particles are made at the run's start: counts per process are not known here)\n"),
+    }
+    Ok(s)
 }

@@ -3,6 +3,7 @@
 
 use super::options::{threads, watch_signals};
 use crate::input::validate::RunPlan;
+use crate::run::processes::Processes;
 use crate::run::resume::resume_point;
 use crate::run::run_loop::{RunOptions, Start, default_output, run_with};
 use anyhow::Result;
@@ -11,20 +12,47 @@ use std::path::{Path, PathBuf};
 
 /// `spheroflow run`: afresh into `out` (default: out/<scenario name>), or continuing the run at
 /// `resume`; SIGINT and SIGTERM stop it with a checkpoint (a second signal ends it at once).
-pub fn run(plan: RunPlan, scenario: &Path, out: Option<PathBuf>, resume: Option<&Path>, threads_requested: Option<usize>) -> Result<()> {
+///
+/// On the processes of an MPI job (`processes`), every process runs its block of the bed and the
+/// first writes the outputs; the others write theirs into a temporary folder they remove. Such a
+/// run is not stopped with a checkpoint by a signal: mpirun ends it.
+pub fn run(
+    plan: RunPlan,
+    scenario: &Path,
+    out: Option<PathBuf>,
+    resume: Option<&Path>,
+    threads_requested: Option<usize>,
+    processes: Processes,
+) -> Result<()> {
     let (out, start) = match resume {
         Some(path) => resume_point(&plan, path)?,
         None => (out.unwrap_or_else(|| default_output(scenario)), Start::Fresh),
     };
+    if !processes.writes_outputs() {
+        let scratch = std::env::temp_dir().join(format!("spheroflow-process-{}-{}", processes.rank(), std::process::id()));
+        let options = RunOptions {
+            threads: threads(threads_requested)?,
+            progress: false,
+            stop: None,
+            processes,
+        };
+        let result = run_with(plan, &scratch, &options, start);
+        let _ = std::fs::remove_dir_all(&scratch);
+        return result.map(|_| ());
+    }
     match &start {
         Start::Resume { checkpoint, path } => eprintln!("continuing from {} (step {})", path.display(), checkpoint.step),
         Start::Fresh if resume.is_some() => eprintln!("{} holds no checkpoint yet: starting from the beginning", out.display()),
         Start::Fresh => {}
     }
+    // The processes of an MPI job would see a signal at different steps, and stopping with a
+    // checkpoint needs them all: mpirun's signal ends them instead.
+    let stop = if processes.0.is_some() { None } else { Some(watch_signals()?) };
     let options = RunOptions {
         threads: threads(threads_requested)?,
         progress: std::io::stderr().is_terminal(),
-        stop: Some(watch_signals()?),
+        stop,
+        processes,
     };
     let summary = run_with(plan, &out, &options, start)?;
     println!(

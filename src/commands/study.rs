@@ -758,6 +758,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
                 threads: options.threads.unwrap_or(cores),
                 progress: options.progress,
                 stop: options.stop.clone(),
+                processes: Default::default(),
             };
             let marker = run_into(study.bed.clone(), &bed_folder, bed_options, study.bed_hash, None, true)
                 .with_context(|| format!("study {}: the bed failed", study.file.display()))?;
@@ -794,6 +795,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
                         threads: options.threads.unwrap_or(cores),
                         progress: options.progress,
                         stop: options.stop.clone(),
+                        processes: Default::default(),
                     };
                     let marker = run_into(plan, &warm_folder, warm_options, shared.run.hash, Some(bed_state), bed_kept)
                         .with_context(|| format!("study {}: the shared warm-start run failed", study.file.display()))?;
@@ -860,6 +862,7 @@ pub fn run_study(study: &Study, options: &StudyOptions) -> Result<StudyReport> {
                         threads,
                         progress,
                         stop: options.stop.clone(),
+                        processes: Default::default(),
                     };
                     let outcome = match run_into(
                         plan,

@@ -10,6 +10,7 @@ use crate::output::sample_file::SAMPLES_FILE;
 use crate::output::vtk::particles_vtp;
 use crate::run::cadence::{Cadence, Event};
 use crate::run::checkpoint::Checkpoint;
+use crate::run::processes::Processes;
 use crate::run::run_folder::{
     CHECKPOINT_FILE, FINAL_CHECKPOINT, KEPT_CHECKPOINTS, LAST_GOOD_CHECKPOINT, LAST_GOOD_FRAME, LOG_FILE, SCENARIO_FILE,
 };
@@ -17,6 +18,7 @@ use crate::run::run_outputs::RunOutputs;
 use crate::run::simulation::Simulation;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use spheroflow_systems::decomposed_bed::DecomposedBed;
 use spheroflow_systems::stability::Instability;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -52,6 +54,8 @@ pub struct RunOptions {
     /// Set to a signal number (non-zero) to stop the run: it writes a checkpoint of the state
     /// after the step in progress and stops with [`RunStopped::Interrupted`].
     pub stop: Option<Arc<AtomicUsize>>,
+    /// The processes the bed is split over (one, unless an MPI job's).
+    pub processes: Processes,
 }
 
 /// Where a run starts.
@@ -144,6 +148,7 @@ pub fn run(plan: RunPlan, out: &Path, threads: usize, progress: bool) -> Result<
         threads,
         progress,
         stop: None,
+        processes: Processes::default(),
     };
     run_with(plan, out, &options, Start::Fresh)
 }
@@ -186,6 +191,27 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
         }
     }
     run.finish()
+}
+
+/// Split `sim`'s bed over `processes`, when there are several, and say how (the first process).
+fn split_over(sim: &mut Simulation, processes: &Processes) -> Result<()> {
+    let Some(group) = &processes.0 else {
+        return Ok(());
+    };
+    sim.decompose(Arc::clone(group))?;
+    if let Some(split) = sim.resource::<DecomposedBed>().map(|bed| *bed.split())
+        && processes.writes_outputs()
+    {
+        let ([px, py], w) = (split.blocks(), split.block_width());
+        eprintln!(
+            "the bed is split over {} processes: {px} × {py} blocks in x–y of {:.4e} × {:.4e} m (`spheroflow check --ranks {}` gives the particles of each)",
+            split.ranks(),
+            w.x,
+            w.y,
+            split.ranks()
+        );
+    }
+    Ok(())
 }
 
 /// Write the resolved scenario of `plan` into `out` and remove the temporaries of writes a kill
@@ -231,6 +257,7 @@ impl<'a> Running<'a> {
                 remove_checkpoints(out)?;
                 let guards = plan.scenario.guards;
                 let mut sim = Simulation::new(plan, options.threads)?;
+                split_over(&mut sim, &options.processes)?;
                 if let Err(instability) = sim.in_pool(|sim| sim.check_stability(&guards)) {
                     let left = "the initial state fails the guards: nothing was run".to_string();
                     return Err(RunStopped::Unstable { instability, left }.into());
@@ -254,8 +281,14 @@ impl<'a> Running<'a> {
                 })?;
                 let at_rest = progress.came_to_rest;
                 let mut sim = Simulation::resume(plan, (*checkpoint).clone(), &path, options.threads)?;
+                split_over(&mut sim, &options.processes)?;
                 let n = sim.particle_count();
-                let outputs = RunOutputs::resume(out, &sim.plan, n, progress)?;
+                // The other processes of an MPI job write into an empty folder of their own.
+                let outputs = if options.processes.writes_outputs() {
+                    RunOutputs::resume(out, &sim.plan, n, progress)?
+                } else {
+                    RunOutputs::create(out, &sim.plan, n)?
+                };
                 (sim, outputs, Some((*checkpoint, path)), at_rest)
             }
         };

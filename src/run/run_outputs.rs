@@ -16,6 +16,7 @@ use crate::run::simulation::Simulation;
 use anyhow::{Context, Result, bail};
 use spheroflow_systems::boundary_half_cells::pressure_drop;
 use spheroflow_systems::contact::ContactResults;
+use spheroflow_systems::decomposed_bed::{DecomposedBed, whole_bed_contacts};
 use spheroflow_systems::fitted_range::particle_reynolds;
 use spheroflow_systems::gas_fields::GasFields;
 use spheroflow_systems::gas_settings::GasSettings;
@@ -212,9 +213,13 @@ fn log_line(sim: &mut Simulation) -> LogLine {
     };
     let (step, time, width) = (sim.step_count(), sim.time(), sim.plan.shape.width());
     let world = sim.world();
-    let results = world.resource::<ContactResults>();
-    let (contacts_particle, contacts_wall) = results.contact_count();
-    let max_overlap = results.max_overlap();
+    let (contacts_particle, contacts_wall, max_overlap) = if world.contains_resource::<DecomposedBed>() {
+        whole_bed_contacts(world)
+    } else {
+        let results = world.resource::<ContactResults>();
+        let (particle, wall) = results.contact_count();
+        (particle, wall, results.max_overlap())
+    };
     LogLine {
         step,
         time,

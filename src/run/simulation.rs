@@ -12,6 +12,8 @@ use spheroflow_systems::ForceModels;
 use spheroflow_systems::boundary_half_cells::pressure_drop;
 use spheroflow_systems::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
 use spheroflow_systems::contact::ContactResults;
+use spheroflow_systems::decomposed_bed::{DecomposedBed, complete_motion, whole_bed_list};
+use spheroflow_systems::decomposition::{Decomposition, largest_reach};
 use spheroflow_systems::diagnostics::BedEnergy;
 use spheroflow_systems::free_rotor;
 use spheroflow_systems::gas_fields::GasFields;
@@ -21,6 +23,7 @@ use spheroflow_systems::integrate::Gravity;
 use spheroflow_systems::k_epsilon::KEpsilonSettings;
 use spheroflow_systems::neighbours::NeighbourList;
 use spheroflow_systems::particle_arrays::{ParticleArrays, collect_hydrodynamic_forces, publish_motion, publish_state};
+use spheroflow_systems::process_group::ProcessGroup;
 use spheroflow_systems::schedule::{ForceSet, Motion, Phase, PhaseTimings, StepBuilder, Switch, SystemCatalog};
 use spheroflow_systems::shape::{MassProperties, Shape};
 use spheroflow_systems::stability::{GuardSpec, Instability, check_stability};
@@ -56,6 +59,9 @@ pub enum SetupError {
         /// The reason.
         reason: String,
     },
+    /// The bed cannot be split over the processes of the run.
+    #[error("the bed cannot be split over the processes: {0}")]
+    Decomposition(String),
 }
 
 /// The state of one particle at creation.
@@ -243,13 +249,32 @@ impl Simulation {
         })
     }
 
-    /// The step: the DEM core, and with a gas (`forces`) the coupling with its force models.
+    /// Run this process's block of the bed, one of `group`'s ([`DecomposedBed`]): the bed split
+    /// as [`Decomposition::plan`] splits it, refused when a block would be thinner than the
+    /// contact reach. The gas, if any, is solved whole on every process.
+    pub fn decompose(&mut self, group: Arc<dyn ProcessGroup>) -> Result<(), SetupError> {
+        let reach = largest_reach(self.plan.shape.length(), self.plan.scenario.neighbour_skin);
+        let split = Decomposition::plan(&self.plan.domain, group.size(), reach).map_err(|e| SetupError::Decomposition(e.to_string()))?;
+        self.world.insert_resource(DecomposedBed::new(group, split, reach));
+        let timed = self.world.contains_resource::<PhaseTimings>();
+        (self.schedule, self.catalog) = Self::build_schedule(&mut self.world, self.plan.gas.as_ref().map(|g| &g.forces), timed);
+        Ok(())
+    }
+
+    /// The step: the DEM core, and with a gas (`forces`) the coupling with its force models; on
+    /// one process of a decomposed bed, with its neighbour phase.
     fn build_schedule(world: &mut World, forces: Option<&ForceModels>, timed: bool) -> (Schedule, SystemCatalog) {
         let motion = world.get_resource::<Motion>().copied().unwrap_or_default();
         let mut builder = StepBuilder::with_motion(motion);
+        if world.contains_resource::<DecomposedBed>() {
+            builder.decomposed();
+        }
         if let Some(forces) = forces {
+            builder.add_coupled(Phase::Publish, publish_motion);
+            if world.contains_resource::<DecomposedBed>() {
+                builder.add_coupled(Phase::Publish, complete_motion);
+            }
             builder
-                .add_coupled(Phase::Publish, publish_motion)
                 .add_coupled(Phase::VoidFraction, map_void_fraction)
                 .add_coupled(Phase::FluidSolve, solve_gas);
             if world.contains_resource::<KEpsilonSettings>() {
@@ -444,9 +469,15 @@ impl Simulation {
             &identity
         };
         let list = self.world.resource::<NeighbourList>();
-        let (pair_history, wall_history) = list.export_history(order);
-        let neighbours = list.state(order);
-        let neighbour_shares = list.shares().to_vec();
+        // A decomposed bed's processes each hold a part of the list: the checkpoint holds the
+        // whole bed's, made again from the last build.
+        let (pair_history, wall_history, neighbours, neighbour_shares) = if self.world.contains_resource::<DecomposedBed>() {
+            let (state, shares, (pairs, walls)) = whole_bed_list(&self.world);
+            (pairs, walls, state, shares)
+        } else {
+            let (pair_history, wall_history) = list.export_history(order);
+            (pair_history, wall_history, list.state(order), list.shares().to_vec())
+        };
         Checkpoint {
             step: self.step_count(),
             time_step: self.plan.scenario.time_step,

@@ -242,6 +242,7 @@ pub fn run_case(case: &ValidationCase, options: &CaseOptions) -> Result<Vec<Fini
                     threads: options.threads,
                     progress: options.progress,
                     stop: options.stop.clone(),
+                    processes: Default::default(),
                 };
                 let marker =
                     run_into(plan.clone(), &folder, run_options, hash, source, true).map_err(|e| match e.downcast::<RunStopped>() {

@@ -48,6 +48,19 @@ pub const SHARE_HORIZON_STEPS: f64 = 40.0;
 /// The largest share, in skins: it bounds the pairs a fast particle lists and the grid's cells.
 pub const LARGEST_SHARE: f64 = 1.5;
 
+/// What a neighbour build needs of the whole bed besides the particles it lists: the count (which
+/// sizes the grid), the largest share of the skin and the longest particle (whose sum sizes the
+/// cells).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BedExtent {
+    /// Particles in the bed.
+    pub particles: usize,
+    /// The largest share of the skin of any particle at this build (m).
+    pub largest_share: f64,
+    /// The longest particle, tip to tip, `2 (l/2 + R)` (m).
+    pub longest: f64,
+}
+
 /// A particle pair whose history is carried across a rebuild.
 type CarriedPair = (ParticlePair, ContactHistory);
 
@@ -167,30 +180,71 @@ impl NeighbourList {
         &self.reference_share
     }
 
+    /// Each particle's centre at the last build, by array index (m).
+    pub fn reference_positions(&self) -> &[DVec3] {
+        &self.reference_position
+    }
+
+    /// Each particle's axis at the last build, by array index.
+    pub fn reference_axes(&self) -> &[DVec3] {
+        &self.reference_axis
+    }
+
     /// Rebuild the list inside `domain`, renumbering the particle arrays in cell order and
     /// carrying over the histories of pairs that stay listed.
     pub fn rebuild(&mut self, arrays: &mut ParticleArrays, domain: &Domain) {
+        let extent = self.extent(arrays);
+        self.rebuild_in(arrays, domain, extent);
+    }
+
+    /// The bed's extent as the arrays hold it: their count, their largest share of the skin and
+    /// their longest length. A process of a decomposed bed takes the whole bed's from all of
+    /// them, so that it builds on the whole bed's grid.
+    pub fn extent(&self, arrays: &ParticleArrays) -> BedExtent {
+        let (horizon, skin) = (self.horizon, self.skin);
+        BedExtent {
+            particles: arrays.len(),
+            largest_share: arrays
+                .geometry
+                .par_iter()
+                .zip(arrays.motion.par_iter())
+                .with_min_len(PARTICLE_CHUNK)
+                .map(|(g, m)| share_of(m.velocity.length() + m.angular_velocity.length() * g.half_shaft, horizon, skin))
+                .reduce(|| 0.5 * skin, f64::max),
+            longest: arrays
+                .geometry
+                .par_iter()
+                .map(|s| 2.0 * (s.half_shaft + s.radius))
+                .reduce(|| 0.0, f64::max),
+        }
+    }
+
+    /// [`Self::rebuild`] on the grid of a bed of `extent`. In a decomposed bed
+    /// ([`ParticleArrays::owned`]) no pair of two ghosts is listed, nor a ghost's walls: their
+    /// owners list them.
+    pub fn rebuild_in(&mut self, arrays: &mut ParticleArrays, domain: &Domain, extent: BedExtent) {
+        self.rebuild_with(arrays, domain, extent, None);
+    }
+
+    /// [`Self::rebuild_in`] with each particle's share of the skin given (by array index) rather
+    /// than taken from its speed: the list a build made, made again from the centres, axes and
+    /// shares it recorded ([`Self::reference_positions`], [`Self::reference_axes`],
+    /// [`Self::shares`]) in the arrays' geometry.
+    pub fn rebuild_with_shares(&mut self, arrays: &mut ParticleArrays, domain: &Domain, extent: BedExtent, shares: &[f64]) {
+        self.rebuild_with(arrays, domain, extent, Some(shares));
+    }
+
+    fn rebuild_with(&mut self, arrays: &mut ParticleArrays, domain: &Domain, extent: BedExtent, given_shares: Option<&[f64]>) {
         let n = arrays.len();
         let same_particles = n == self.reference_position.len();
         let (horizon, skin) = (self.horizon, self.skin);
         let share = |(g, m): (&ParticleGeometry, &ParticleMotion)| {
             share_of(m.velocity.length() + m.angular_velocity.length() * g.half_shaft, horizon, skin)
         };
-        let largest_share = arrays
-            .geometry
-            .par_iter()
-            .zip(arrays.motion.par_iter())
-            .with_min_len(PARTICLE_CHUNK)
-            .map(share)
-            .reduce(|| 0.5 * skin, f64::max);
-        let reach = arrays
-            .geometry
-            .par_iter()
-            .map(|s| 2.0 * (s.half_shaft + s.radius))
-            .reduce(|| 0.0, f64::max)
-            + 2.0 * largest_share;
-        let grid = CellGrid::new(domain, reach, n);
-        let (cell_of, cell_start, permutation) = bin(&arrays.geometry, &grid);
+        let largest_share = extent.largest_share;
+        let reach = extent.longest + 2.0 * largest_share;
+        let grid = CellGrid::new(domain, reach, extent.particles);
+        let (cell_of, cell_start, permutation) = bin(&arrays.geometry, &arrays.rows_in_order(), &grid);
         // Renumber in cell order: new index k is old index permutation[k].
         let (old_pairs, old_walls) = if same_particles {
             self.renumbered_history(&permutation)
@@ -206,16 +260,20 @@ impl NeighbourList {
         // The shares in the new order, in the last build's storage (its shares are spent).
         let mut shares = std::mem::take(&mut self.reference_share);
         shares.clear();
-        shares.par_extend(
-            arrays
-                .geometry
-                .par_iter()
-                .zip(arrays.motion.par_iter())
-                .with_min_len(PARTICLE_CHUNK)
-                .map(share),
-        );
+        match given_shares {
+            Some(given) => shares.extend(permutation.iter().map(|&p| given[p as usize])),
+            None => shares.par_extend(
+                arrays
+                    .geometry
+                    .par_iter()
+                    .zip(arrays.motion.par_iter())
+                    .with_min_len(PARTICLE_CHUNK)
+                    .map(share),
+            ),
+        }
         let old_offsets = group_offsets(&old_pairs, n, |(p, _)| p.first);
         let states = &arrays.geometry[..];
+        let owned = &arrays.owned[..];
 
         // A bed of equal particles tests centres against one reach, from the centres alone: the
         // columns x, y, z of the centres, one after the other in the arrays' scratch.
@@ -252,6 +310,14 @@ impl NeighbourList {
                     let i = c * BUILD_CHUNK + k;
                     let before = partners.len();
                     search.partners(i, cell_of[i], &mut near, &mut partners);
+                    if !owned.is_empty() && !owned[i] {
+                        let mut kept = before;
+                        for at in before..partners.len() {
+                            partners[kept] = partners[at];
+                            kept += owned[partners[at] as usize] as usize;
+                        }
+                        partners.truncate(kept);
+                    }
                     *count = (partners.len() - before) as u32;
                 }
                 partners
@@ -295,7 +361,7 @@ impl NeighbourList {
                 }
             });
         (self.second_offsets, self.second_pairs) = group(&self.pairs, n, |p| p.second);
-        self.rebuild_walls(states, &shares, domain, &old_walls);
+        self.rebuild_walls(states, owned, &shares, domain, &old_walls);
         self.reference_position.clear();
         self.reference_position
             .par_extend(states.par_iter().with_min_len(PARTICLE_CHUNK).map(|s| s.position));
@@ -359,8 +425,9 @@ impl NeighbourList {
     }
 
     /// List the walls within `R + 2 s` of either end sphere of each particle (`s` its share,
-    /// `shares` by array index), carrying over the (renumbered, sorted) old wall histories.
-    fn rebuild_walls(&mut self, states: &[ParticleGeometry], shares: &[f64], domain: &Domain, old: &[CarriedWall]) {
+    /// `shares` by array index) but ghosts (not `owned`, when given), carrying over the
+    /// (renumbered, sorted) old wall histories.
+    fn rebuild_walls(&mut self, states: &[ParticleGeometry], owned: &[bool], shares: &[f64], domain: &Domain, old: &[CarriedWall]) {
         let walls = domain.walls();
         let chunks: Vec<Vec<CarriedWall>> = states
             .par_chunks(BUILD_CHUNK)
@@ -369,6 +436,9 @@ impl NeighbourList {
             .map(|(c, (chunk, shares))| {
                 let mut listed = Vec::new();
                 for (k, (s, share)) in chunk.iter().zip(shares).enumerate() {
+                    if owned.get(c * BUILD_CHUNK + k) == Some(&false) {
+                        continue;
+                    }
                     for (w, wall) in walls.iter().enumerate() {
                         if end_distance(wall, s) < s.radius + 2.0 * share {
                             let pair = WallPair {
@@ -410,15 +480,26 @@ fn refill<T: Clone + Send>(list: &mut Vec<T>, len: usize, value: T) {
     list.par_extend(rayon::iter::repeat_n(value, len));
 }
 
-/// Sort particle indices into the cells of `grid` (counting sort, deterministic): the cell of each
-/// particle, the CSR starts of the cells, and the particles in cell order.
-fn bin(states: &[ParticleGeometry], grid: &CellGrid) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
+/// Sort particle indices into the cells of `grid` (counting sort, deterministic), each cell's
+/// members in increasing query row: the cell of each particle, the CSR starts of the cells, and
+/// the particles in cell order. `by_row` lists the array indices in increasing row order.
+///
+/// Ordering by row, not by the previous array order, makes the order of any two particles, and
+/// so the order of every particle's contact sums, a function of where the particles are now and
+/// which they are: any subset of the bed (a process's share of a decomposed bed) is put in the
+/// same relative order as the whole.
+fn bin(states: &[ParticleGeometry], by_row: &[u32], grid: &CellGrid) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
     let cell_of: Vec<u32> = states
         .par_iter()
         .with_min_len(PARTICLE_CHUNK)
         .map(|s| grid.cell_index(s.position))
         .collect();
-    let (cell_start, members) = group(&cell_of, grid.cell_count(), |&c| c);
+    let (cell_start, places) = group(by_row, grid.cell_count(), |&k| cell_of[k as usize]);
+    let members = places
+        .par_iter()
+        .with_min_len(PARTICLE_CHUNK)
+        .map(|&place| by_row[place as usize])
+        .collect();
     (cell_of, cell_start, members)
 }
 
@@ -697,6 +778,27 @@ impl NeighbourList {
         self.builds = 0;
     }
 
+    /// A list of `n` particles in query order still to be built, holding the histories
+    /// `history` (by query row): what a decomposed bed's checkpoint holds, whose processes each
+    /// built their own list. A run restored from it builds the list at its first step.
+    pub fn unbuilt_state(n: usize, history: HistoryExport) -> NeighbourState {
+        let (pairs, walls) = history;
+        NeighbourState {
+            order: (0..n as u32).collect(),
+            pairs: pairs
+                .into_iter()
+                .map(|(first, second, h)| (ParticlePair { first, second }, h))
+                .collect(),
+            wall_pairs: walls
+                .into_iter()
+                .map(|(particle, wall, h)| (WallPair { particle, wall }, h))
+                .collect(),
+            reference_position: vec![DVec3::ZERO; n],
+            reference_axis: vec![DVec3::ZERO; n],
+            builds: 0,
+        }
+    }
+
     /// The list exactly as it stands, with the arrays' spatial order `order`, so that a run
     /// restored from it (see [`Self::restore_state`]) rebuilds at the same steps, lists the same
     /// pairs in the same order and so sums every contact force in the same order: bit for bit the
@@ -727,6 +829,13 @@ impl NeighbourList {
         if let Some(s) = shares.iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
             return Err(format!("its neighbour list holds a skin share of {s} m, not a finite distance ≥ 0"));
         }
+        self.install(arrays, n, state, shares);
+        Ok(())
+    }
+
+    /// Put back a list for `n` particles that is known to be sound (see [`Self::restore_state`]),
+    /// its order (query rows, which a process of a decomposed bed holds only some of) with it.
+    pub(crate) fn install(&mut self, arrays: &mut ParticleArrays, n: usize, state: NeighbourState, shares: Vec<f64>) {
         let (pairs, pair_history): (Vec<ParticlePair>, Vec<ContactHistory>) = state.pairs.into_iter().unzip();
         let (wall_pairs, wall_history): (Vec<WallPair>, Vec<WallHistory>) = state.wall_pairs.into_iter().unzip();
         self.pairs = pairs;
@@ -742,7 +851,6 @@ impl NeighbourList {
         self.builds = state.builds;
         arrays.order = state.order;
         arrays.index_ranks();
-        Ok(())
     }
 }
 

@@ -14,7 +14,9 @@
 //!   checkpoints, guards), which the simulation calls before it lets such code read the world.
 //!
 //! `order[k]` is the query row (the particle's place in the component tables) of array index `k`,
-//! and `rank` is its inverse.
+//! and `rank` is its inverse. A process of a decomposed bed ([`crate::decomposed_bed`]) holds
+//! only some rows, its own particles and its ghosts (`owned`); the rows it does not hold have the
+//! place [`ABSENT`].
 
 use crate::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
 use crate::domain::Domain;
@@ -26,6 +28,9 @@ use rayon::prelude::*;
 
 /// Particles per parallel task of the array loops.
 pub const PARTICLE_CHUNK: usize = 512;
+
+/// The place ([`ParticleArrays::rank`]) of a query row the arrays do not hold.
+pub const ABSENT: u32 = u32::MAX;
 
 /// What a pair test needs of one particle: one cache line.
 #[derive(Clone, Copy, Debug, Default)]
@@ -105,8 +110,12 @@ pub struct ParticleArrays {
     pub mass: Vec<MassProperties>,
     /// Query row of each array index.
     pub order: Vec<u32>,
-    /// Array index of each query row.
+    /// Array index of each query row ([`ABSENT`] for a row the arrays do not hold).
     pub rank: Vec<u32>,
+    /// Empty when the arrays hold the whole bed. In a process of a decomposed bed, whether each
+    /// array index is a particle the process owns; the others are ghosts, copies of particles
+    /// other processes own ([`crate::decomposed_bed`]).
+    pub owned: Vec<bool>,
     /// The mass, radius and shaft every particle has, when all have the same (set by the gather).
     pub uniform: Option<UniformParticles>,
     /// Whether the arrays hold the current state. While they do not (before the first step, or
@@ -183,7 +192,23 @@ impl ParticleArrays {
         reorder(&mut self.load, permutation, scratch);
         reorder(&mut self.mass, permutation, scratch);
         reorder(&mut self.order, permutation, scratch);
+        reorder(&mut self.owned, permutation, scratch);
         self.index_ranks();
+    }
+
+    /// Whether this process owns array index `k`: always, unless the bed is decomposed.
+    #[inline]
+    pub fn owns(&self, k: usize) -> bool {
+        self.owned.get(k).copied().unwrap_or(true)
+    }
+
+    /// The array indices in increasing query row.
+    pub fn rows_in_order(&self) -> std::borrow::Cow<'_, [u32]> {
+        if self.rank.len() == self.order.len() {
+            std::borrow::Cow::Borrowed(&self.rank)
+        } else {
+            std::borrow::Cow::Owned(self.rank.iter().copied().filter(|&k| k != ABSENT).collect())
+        }
     }
 
     /// Set the order to the identity (query order), e.g. after the particle count changed.
@@ -192,10 +217,19 @@ impl ParticleArrays {
         self.index_ranks();
     }
 
-    /// Recompute `rank` as the inverse of `order`.
+    /// Recompute `rank` as the inverse of `order`: over the rows up to the highest held, those not
+    /// held [`ABSENT`].
     pub fn index_ranks(&mut self) {
-        // Every row is in `order` once: grouping the places by row gives each row its one place.
-        self.rank = crate::grouping::group(&self.order, self.order.len(), |&row| row).1;
+        let rows = self.order.iter().max().map_or(0, |&r| r as usize + 1);
+        if rows == self.order.len() {
+            // Every row is in `order` once: grouping the places by row gives each row its one place.
+            self.rank = crate::grouping::group(&self.order, rows, |&row| row).1;
+        } else {
+            self.rank = vec![ABSENT; rows];
+            for (k, &row) in self.order.iter().enumerate() {
+                self.rank[row as usize] = k as u32;
+            }
+        }
     }
 }
 
@@ -244,6 +278,8 @@ pub fn gather_particles(particles: StateQuery, mut arrays: ResMut<ParticleArrays
     if arrays.order.len() != n {
         arrays.reset_order(n);
     }
+    // The whole bed, which a decomposed bed's next step splits again.
+    arrays.owned.clear();
     arrays.geometry.resize(n, ParticleGeometry::default());
     arrays.motion.resize(n, ParticleMotion::default());
     arrays.rotation.resize(n, ParticleRotation::default());
@@ -331,10 +367,17 @@ fn pose_and_velocity(arrays: &ParticleArrays, k: usize) -> (Pose, Velocity) {
     )
 }
 
+/// The array index of query row `row` when this process owns it: always in a whole bed; in a
+/// decomposed one, not for ghosts and rows held elsewhere.
+#[inline]
+fn held(arrays: &ParticleArrays, row: usize) -> Option<usize> {
+    let k = *arrays.rank.get(row)?;
+    (k != ABSENT && arrays.owns(k as usize)).then_some(k as usize)
+}
+
 /// Copy pose and velocity from the arrays into the components (coupling steps, before the gas
 /// systems read them).
 pub fn publish_motion(mut particles: Query<(&mut Pose, &mut Velocity)>, arrays: Res<ParticleArrays>) {
-    let rank = &arrays.rank;
     let mut start = 0;
     for (mut poses, mut velocities) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
         let len = poses.len();
@@ -343,7 +386,9 @@ pub fn publish_motion(mut particles: Query<(&mut Pose, &mut Velocity)>, arrays: 
             .enumerate()
             .with_min_len(PARTICLE_CHUNK)
             .for_each(|(r, (pose, velocity))| {
-                (*pose, *velocity) = pose_and_velocity(&arrays, rank[start + r] as usize);
+                if let Some(k) = held(&arrays, start + r) {
+                    (*pose, *velocity) = pose_and_velocity(&arrays, k);
+                }
             });
         start += len;
     }
@@ -369,12 +414,11 @@ pub fn collect_hydrodynamic_forces(particles: Query<&HydroForce>, mut arrays: Re
 /// Copy the whole state from the arrays into the components, so that code outside the step reads
 /// the current state from them. Does nothing when they already hold it.
 pub fn publish_state(world: &mut World) {
-    world.resource_scope(|world, mut arrays: Mut<ParticleArrays>| {
+    let wrote = world.resource_scope(|world, mut arrays: Mut<ParticleArrays>| {
         if !arrays.live || arrays.published {
-            return;
+            return false;
         }
         let arrays = arrays.as_mut();
-        let rank = &arrays.rank;
         let mut query = world.query::<(&mut Pose, &mut Velocity, &mut AngularMomentum, &mut ContactForce)>();
         let mut start = 0;
         for (mut poses, mut velocities, mut momenta, mut contacts) in
@@ -391,7 +435,9 @@ pub fn publish_state(world: &mut World) {
                 .enumerate()
                 .with_min_len(PARTICLE_CHUNK)
                 .for_each(|(r, (pose, velocity, momentum, contact))| {
-                    let k = rank[start + r] as usize;
+                    let Some(k) = held(arrays, start + r) else {
+                        return;
+                    };
                     (*pose, *velocity) = pose_and_velocity(arrays, k);
                     momentum.0 = arrays.rotation[k].angular_momentum;
                     let load = &arrays.load[k];
@@ -403,7 +449,13 @@ pub fn publish_state(world: &mut World) {
             start += len;
         }
         arrays.published = true;
+        true
     });
+    // A process of a decomposed bed has written the particles it owns: the others come from
+    // the processes that own them.
+    if wrote && world.contains_resource::<crate::decomposed_bed::DecomposedBed>() {
+        crate::decomposed_bed::complete_components(world);
+    }
 }
 
 #[cfg(test)]

@@ -7,6 +7,7 @@
 //! which a run condition can keep off until a given step ([`Switch`]).
 
 use crate::contact::compute_contacts;
+use crate::decomposed_bed::update_decomposed_neighbours;
 use crate::hydrodynamics::is_coupling_step;
 use crate::integrate::{integrate_first_half, integrate_second_half};
 use crate::neighbours::update_neighbours;
@@ -196,6 +197,15 @@ impl StepBuilder {
         }
         builder.add(Phase::Clock, advance_clock);
         builder
+    }
+
+    /// The neighbour phase of a process of a decomposed bed
+    /// ([`update_decomposed_neighbours`]) in place of the serial one.
+    pub fn decomposed(&mut self) -> &mut Self {
+        if let Some((_, systems)) = self.phases.iter_mut().find(|(p, _)| *p == Phase::Neighbours) {
+            systems.clear();
+        }
+        self.add(Phase::Neighbours, update_decomposed_neighbours)
     }
 
     /// Add a system at the end of a phase, to run every step.

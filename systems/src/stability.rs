@@ -256,6 +256,11 @@ pub enum Failure {
         /// Tolerance asked for.
         tolerance: f64,
     },
+    /// In a decomposed bed, a guard tripped on another process (which reports what).
+    OnAnotherProcess {
+        /// The lowest process whose guard tripped.
+        process: usize,
+    },
 }
 
 /// A stability guard tripped: when, and what.
@@ -376,6 +381,7 @@ impl fmt::Display for Instability {
                 f,
                 "the gas pressure solve did not converge: relative residual {residual:.3e} after {iterations} iterations (tolerance {tolerance:e}); the gas velocities of this step do not conserve mass"
             ),
+            Failure::OnAnotherProcess { process } => write!(f, "a guard tripped on process {process} of the decomposed bed"),
         }
     }
 }
@@ -385,7 +391,21 @@ impl fmt::Display for Instability {
 /// changes nothing but, when the live state fails its first scan, the particle components,
 /// which it brings up to date with the live state to find the particle at fault.
 pub fn check_stability(world: &mut World, width: f64, limits: &GuardSpec) -> Result<(), Instability> {
-    let failure = first_failure(world, width, limits);
+    let mut failure = first_failure(world, width, limits);
+    // The processes of a decomposed bed stop together: each learns the lowest that failed.
+    if let Some(bed) = world.get_resource::<crate::decomposed_bed::DecomposedBed>() {
+        let group = bed.group();
+        let failed = group.max(if failure.is_some() {
+            -(group.rank() as f64)
+        } else {
+            f64::NEG_INFINITY
+        });
+        if failure.is_none() && failed.is_finite() {
+            failure = Some(Failure::OnAnotherProcess {
+                process: (-failed) as usize,
+            });
+        }
+    }
     match failure {
         None => Ok(()),
         Some(failure) => {
@@ -438,7 +458,12 @@ fn first_failure(world: &mut World, width: f64, limits: &GuardSpec) -> Option<Fa
 fn particle_failure(world: &mut World, domain: &Domain) -> Option<Failure> {
     // The live state passes as a whole in one scan; only a bed that fails it is searched in the
     // components for the first particle and quantity at fault.
-    if world.get_resource::<ParticleArrays>().and_then(|a| a.finite_and_inside(domain)) == Some(true) {
+    let mut passes = world.get_resource::<ParticleArrays>().and_then(|a| a.finite_and_inside(domain)) == Some(true);
+    // The processes of a decomposed bed search together: publishing the state is collective.
+    if let Some(bed) = world.get_resource::<crate::decomposed_bed::DecomposedBed>() {
+        passes = !bed.group().any(!passes);
+    }
+    if passes {
         return None;
     }
     publish_state(world);

@@ -1,0 +1,137 @@
+//! One bed over several MPI processes (issue 14; `cargo test --features mpi --test mpi`, with
+//! Debian's OpenMPI): `mpirun -np N spheroflow run` must give the serial run's final state bit
+//! for bit, and the same log, whatever N. The reference is the serial run of the same binary:
+//! a decomposed bed sums every contact in the whole bed's order
+//! (`spheroflow_systems::decomposed_bed`), so any difference at all is a defect, and the
+//! comparison is exact. Each bed is also split over a process count whose blocks are unequal in
+//! x and y, and oversubscribed on a two-core machine (the state cannot depend on the timing).
+#![cfg(feature = "mpi")]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn spheroflow() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_spheroflow"))
+}
+
+/// `mpirun -np N spheroflow ARGS`, allowed to run as root (a CI container) and to put more
+/// processes than cores on the machine.
+fn mpirun(n: usize) -> Command {
+    let mut c = Command::new("mpirun");
+    c.args(["--oversubscribe", "-np", &n.to_string(), env!("CARGO_BIN_EXE_spheroflow")])
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+    c
+}
+
+fn hash_of(output: &Output) -> String {
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&output.stderr));
+    stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("final state hash "))
+        .unwrap_or_else(|| panic!("no hash in {stdout}"))
+        .to_string()
+}
+
+/// Run `scenario` with `set` into `out`: on one process (`None`) or under mpirun on `n`.
+fn run(processes: Option<usize>, scenario: &str, set: &[&str], out: &Path) -> String {
+    let mut c = match processes {
+        Some(n) => mpirun(n),
+        None => spheroflow(),
+    };
+    c.current_dir(env!("CARGO_MANIFEST_DIR")).arg("run").arg(scenario);
+    for s in set {
+        c.args(["--set", s]);
+    }
+    hash_of(&c.args(["--threads", "1", "--out"]).arg(out).output().expect("the run starts"))
+}
+
+/// `spheroflow run` on 1 process and under mpirun on each of `counts`: equal final states and
+/// logs.
+fn same_on(counts: &[usize], scenario: &str, set: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let serial = dir.path().join("serial");
+    let reference = run(None, scenario, set, &serial);
+    let log = std::fs::read_to_string(serial.join("log.csv")).unwrap();
+    for &n in counts {
+        let out = dir.path().join(format!("np{n}"));
+        assert_eq!(run(Some(n), scenario, set, &out), reference, "{scenario} on {n} processes");
+        assert_eq!(
+            std::fs::read_to_string(out.join("log.csv")).unwrap(),
+            log,
+            "log of {scenario} on {n} processes"
+        );
+    }
+}
+
+/// The README's settling bed, 3 000 rods dropped into a 0.06 m box, for 0.05 s (5 000 steps,
+/// about 20 neighbour builds with particles moving between blocks): on 2 (2 × 1 blocks), 3
+/// (3 × 1) and 4 (2 × 2) processes.
+#[test]
+fn a_settling_bed_gives_the_serial_bits_on_two_three_and_four_processes() {
+    same_on(&[2, 3, 4], "scenarios/settle_small.ron", &["end_time=0.05"]);
+}
+
+/// The CI study's 300 rods with the paper's gas (3 × 3 × 12 cells, k–ε), 0.03 s: the gas is
+/// solved whole on every process from the whole bed's motion, so it too keeps the serial bits.
+#[test]
+fn a_fluidised_bed_gives_the_serial_bits_on_two_and_four_processes() {
+    same_on(
+        &[2, 4],
+        "scenarios/paper/bed_tiny.ron",
+        &[
+            "end_time=0.03",
+            "gas=Some(GasSpec(cell_size: 0.015, inflow_velocity: 2.89, time_step: 1.0e-4))",
+        ],
+    );
+}
+
+/// Five processes would cut the 0.06 m box into blocks 12 mm wide (5 × 1 or 1 × 5), thinner
+/// than the rods' 13.5 mm reach (L + 3 skin): refused before the run, with both numbers, and
+/// nothing run.
+#[test]
+fn too_many_processes_for_the_box_are_refused_with_the_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = mpirun(5)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["run", "scenarios/settle_small.ron", "--threads", "1", "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("5 processes cannot split this box") && stderr.contains("1.2000e-2") && stderr.contains("1.3500e-2"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("out").join("log.csv").exists(), "a refused run ran");
+}
+
+/// A run stopped on some number of processes continues on another, bit for bit as if it had not
+/// stopped: its checkpoint holds the list the whole bed would hold on one process (made again
+/// from the last build), and each process takes its part. The settling bed to 0.1 s uninterrupted
+/// on one process is the reference; the same bed run to 0.05 s and continued to 0.1 s must reach
+/// its final state from 4 processes continued on 2, from 1 on 3, and from 2 on 1.
+#[test]
+fn a_run_continues_on_another_number_of_processes_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = "scenarios/settle_small.ron";
+    let reference = run(None, scenario, &["end_time=0.1"], &dir.path().join("whole"));
+    for (before, after) in [(Some(4), Some(2)), (None, Some(3)), (Some(2), None)] {
+        let out = dir.path().join(format!("{before:?}_{after:?}"));
+        run(before, scenario, &["end_time=0.05"], &out);
+        let mut c = match after {
+            Some(n) => mpirun(n),
+            None => spheroflow(),
+        };
+        c.current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(["run", scenario, "--set", "end_time=0.1", "--threads", "1", "--resume"])
+            .arg(&out);
+        assert_eq!(
+            hash_of(&c.output().unwrap()),
+            reference,
+            "stopped on {before:?} processes, continued on {after:?}"
+        );
+    }
+}
