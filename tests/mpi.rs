@@ -89,14 +89,18 @@ fn a_fluidised_bed_gives_the_serial_bits_on_two_and_four_processes() {
 
 /// Five processes would cut the 0.06 m box into blocks 12 mm wide (5 × 1 or 1 × 5), thinner
 /// than the rods' 13.5 mm reach (L + 3 skin): refused before the run, with both numbers, and
-/// nothing run.
+/// nothing already in the output folder (a finished run's log and checkpoint) lost or changed.
 #[test]
 fn too_many_processes_for_the_box_are_refused_with_the_numbers() {
     let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    run(None, "scenarios/settle_small.ron", &["end_time=0.01"], &out);
+    let files = ["log.csv", "final.ckpt", "scenario.ron"];
+    let before: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(out.join(f)).unwrap()).collect();
     let output = mpirun(5)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .args(["run", "scenarios/settle_small.ron", "--threads", "1", "--out"])
-        .arg(dir.path().join("out"))
+        .arg(&out)
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
@@ -105,7 +109,9 @@ fn too_many_processes_for_the_box_are_refused_with_the_numbers() {
         stderr.contains("5 processes cannot split this box") && stderr.contains("1.2000e-2") && stderr.contains("1.3500e-2"),
         "{stderr}"
     );
-    assert!(!dir.path().join("out").join("log.csv").exists(), "a refused run ran");
+    for (file, before) in files.iter().zip(before) {
+        assert_eq!(std::fs::read(out.join(file)).unwrap(), before, "the refused run changed {file}");
+    }
 }
 
 /// A run stopped on some number of processes continues on another, bit for bit as if it had not

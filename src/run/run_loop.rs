@@ -173,6 +173,10 @@ pub fn stop_signal(stop: &Option<Arc<AtomicUsize>>) -> Option<usize> {
 /// checkpoint (the run is deterministic) and written as [`LAST_GOOD_CHECKPOINT`] and
 /// [`LAST_GOOD_FRAME`].
 pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -> Result<RunSummary> {
+    // A bed that cannot be split over the processes is refused before anything is written.
+    if let Some(group) = &options.processes.0 {
+        Simulation::split_of(&plan, group.size())?;
+    }
     prepare_folder(&plan, out)?;
     let cadence = Cadence::of(&plan);
     let mut run = Running::begin(plan, out, options, start, &cadence)?;

@@ -249,12 +249,19 @@ impl Simulation {
         })
     }
 
+    /// How `plan`'s bed splits over `processes` processes ([`Decomposition::plan`]) and the ghost
+    /// reach; refused, with the numbers, when a block would be thinner than the reach.
+    pub fn split_of(plan: &RunPlan, processes: usize) -> Result<(Decomposition, f64), SetupError> {
+        let reach = largest_reach(plan.shape.length(), plan.scenario.neighbour_skin);
+        let split = Decomposition::plan(&plan.domain, processes, reach).map_err(|e| SetupError::Decomposition(e.to_string()))?;
+        Ok((split, reach))
+    }
+
     /// Run this process's block of the bed, one of `group`'s ([`DecomposedBed`]): the bed split
     /// as [`Decomposition::plan`] splits it, refused when a block would be thinner than the
     /// contact reach. The gas, if any, is solved whole on every process.
     pub fn decompose(&mut self, group: Arc<dyn ProcessGroup>) -> Result<(), SetupError> {
-        let reach = largest_reach(self.plan.shape.length(), self.plan.scenario.neighbour_skin);
-        let split = Decomposition::plan(&self.plan.domain, group.size(), reach).map_err(|e| SetupError::Decomposition(e.to_string()))?;
+        let (split, reach) = Self::split_of(&self.plan, group.size())?;
         self.world.insert_resource(DecomposedBed::new(group, split, reach));
         let timed = self.world.contains_resource::<PhaseTimings>();
         (self.schedule, self.catalog) = Self::build_schedule(&mut self.world, self.plan.gas.as_ref().map(|g| &g.forces), timed);

@@ -327,9 +327,13 @@ impl DecomposedBed {
                 held.push(arrays, k, true);
                 continue;
             }
-            let peer = *peer_of
-                .get(&owner)
-                .unwrap_or_else(|| panic!("a particle moved past the blocks around its own (to process {owner})"));
+            // Between builds a particle moves by less than its share of the skin, so its new block
+            // touches its old one. One that did not (a centre gone NaN) stays, for the guards to
+            // report.
+            let Some(&peer) = peer_of.get(&owner) else {
+                held.push(arrays, k, true);
+                continue;
+            };
             leaving.insert(arrays.order[k], peer);
             outgoing[peer].particles += 1;
             put_particle(&mut outgoing[peer].values, arrays, k);
