@@ -365,10 +365,7 @@ impl DecomposedBed {
             pairs.extend(pair_values.chunks_exact(PAIR_VALUES).map(take_pair));
             walls.extend(wall_values.chunks_exact(WALL_VALUES).map(take_wall));
         }
-        pairs.sort_unstable_by_key(|&(a, b, _)| (a, b));
-        pairs.dedup_by_key(|&mut (a, b, _)| (a, b));
-        walls.sort_unstable_by_key(|&(row, wall, _)| (row, wall));
-        walls.dedup_by_key(|&mut (row, wall, _)| (row, wall));
+        let history = merged((pairs, walls));
 
         // Ghosts afresh: the owned particles within reach of each peer's block, by row.
         let mut owned_by_row: Vec<usize> = (0..held.rows.len()).collect();
@@ -407,7 +404,7 @@ impl DecomposedBed {
             }
             received.push(rows);
         }
-        self.build(arrays, list, domain, held, (pairs, walls), &sent, &received);
+        self.build(arrays, list, domain, held, history, &sent, &received);
     }
 
     /// Put `held` into the arrays in row order with the histories among them, build the list on
@@ -629,22 +626,12 @@ pub fn update_decomposed_neighbours(
 /// every process's published particles: after it, the components hold the whole bed on every
 /// process.
 pub fn complete_components(world: &mut World) {
-    let local = {
-        let arrays = world.resource::<ParticleArrays>();
-        let mut out = Vec::with_capacity(arrays.len() * PUBLISHED_VALUES);
-        for k in (0..arrays.len()).filter(|&k| arrays.owns(k)) {
-            let (g, m, r, l) = (&arrays.geometry[k], &arrays.motion[k], &arrays.rotation[k], &arrays.load[k]);
-            out.push(arrays.order[k] as f64);
-            put_vector(&mut out, g.position);
-            out.extend_from_slice(&r.orientation.to_array());
-            put_vector(&mut out, m.velocity);
-            put_vector(&mut out, m.angular_velocity);
-            put_vector(&mut out, r.angular_momentum);
-            put_vector(&mut out, l.contact_force);
-            put_vector(&mut out, l.contact_torque);
-        }
-        out
-    };
+    let local = published(world, PUBLISHED_VALUES, |out, arrays, k| {
+        let (r, l) = (&arrays.rotation[k], &arrays.load[k]);
+        put_vector(out, r.angular_momentum);
+        put_vector(out, l.contact_force);
+        put_vector(out, l.contact_torque);
+    });
     let gathered = world.resource::<DecomposedBed>().group.all_gather(&local);
     let by_row = records_by_row(&gathered, PUBLISHED_VALUES, world.resource::<DecomposedBed>().particles);
     let mut query = world.query::<(&mut Pose, &mut Velocity, &mut AngularMomentum, &mut ContactForce)>();
@@ -652,15 +639,8 @@ pub fn complete_components(world: &mut World) {
         let Some(r) = by_row.get(row).copied().flatten() else {
             continue;
         };
+        (*pose.bypass_change_detection(), *velocity.bypass_change_detection()) = take_pose_and_velocity(r);
         let v = |at: usize| DVec3::new(r[at], r[at + 1], r[at + 2]);
-        *pose.bypass_change_detection() = Pose {
-            position: v(0),
-            orientation: DQuat::from_xyzw(r[3], r[4], r[5], r[6]),
-        };
-        *velocity.bypass_change_detection() = Velocity {
-            linear: v(7),
-            angular: v(10),
-        };
         momentum.bypass_change_detection().0 = v(13);
         *contact.bypass_change_detection() = ContactForce {
             force: v(16),
@@ -678,35 +658,46 @@ const MOTION_VALUES: usize = 1 + 7 + 6;
 /// computes every particle's drag from the same fields, in the same order, which keeps the
 /// serial run's bits).
 pub fn complete_motion(world: &mut World) {
-    let local = {
-        let arrays = world.resource::<ParticleArrays>();
-        let mut out = Vec::with_capacity(arrays.len() * MOTION_VALUES);
-        for k in (0..arrays.len()).filter(|&k| arrays.owns(k)) {
-            out.push(arrays.order[k] as f64);
-            put_vector(&mut out, arrays.geometry[k].position);
-            out.extend_from_slice(&arrays.rotation[k].orientation.to_array());
-            put_vector(&mut out, arrays.motion[k].velocity);
-            put_vector(&mut out, arrays.motion[k].angular_velocity);
-        }
-        out
-    };
+    let local = published(world, MOTION_VALUES, |_, _, _| {});
     let gathered = world.resource::<DecomposedBed>().group.all_gather(&local);
     let by_row = records_by_row(&gathered, MOTION_VALUES, world.resource::<DecomposedBed>().particles);
     let mut query = world.query::<(&mut Pose, &mut Velocity)>();
     for (row, (mut pose, mut velocity)) in query.iter_mut(world).enumerate() {
-        let Some(r) = by_row.get(row).copied().flatten() else {
-            continue;
-        };
-        let v = |at: usize| DVec3::new(r[at], r[at + 1], r[at + 2]);
-        *pose.bypass_change_detection() = Pose {
+        if let Some(r) = by_row.get(row).copied().flatten() {
+            (*pose.bypass_change_detection(), *velocity.bypass_change_detection()) = take_pose_and_velocity(r);
+        }
+    }
+}
+
+/// The records, `values` long, of the particles this process owns: the row, pose and velocity,
+/// then what `more` adds.
+fn published(world: &World, values: usize, more: impl Fn(&mut Vec<f64>, &ParticleArrays, usize)) -> Vec<f64> {
+    let arrays = world.resource::<ParticleArrays>();
+    let mut out = Vec::with_capacity(arrays.len() * values);
+    for k in (0..arrays.len()).filter(|&k| arrays.owns(k)) {
+        out.push(arrays.order[k] as f64);
+        put_vector(&mut out, arrays.geometry[k].position);
+        out.extend_from_slice(&arrays.rotation[k].orientation.to_array());
+        put_vector(&mut out, arrays.motion[k].velocity);
+        put_vector(&mut out, arrays.motion[k].angular_velocity);
+        more(&mut out, arrays, k);
+    }
+    out
+}
+
+/// The pose and velocity at the head of a record of [`published`] (after its row).
+fn take_pose_and_velocity(r: &[f64]) -> (Pose, Velocity) {
+    let v = |at: usize| DVec3::new(r[at], r[at + 1], r[at + 2]);
+    (
+        Pose {
             position: v(0),
             orientation: DQuat::from_xyzw(r[3], r[4], r[5], r[6]),
-        };
-        *velocity.bypass_change_detection() = Velocity {
+        },
+        Velocity {
             linear: v(7),
             angular: v(10),
-        };
-    }
+        },
+    )
 }
 
 /// Each row's record (its values after the row) among the `values`-long records of `gathered`.
@@ -810,6 +801,12 @@ pub fn whole_bed_history(world: &World) -> HistoryExport {
         pairs.extend(pair_values.chunks_exact(PAIR_VALUES).map(take_pair));
         walls.extend(wall_values.chunks_exact(WALL_VALUES).map(take_wall));
     }
+    merged((pairs, walls))
+}
+
+/// Histories gathered from several processes, sorted, each pair and wall pair once: a pair of two
+/// blocks comes from both, with the same history.
+fn merged((mut pairs, mut walls): HistoryExport) -> HistoryExport {
     pairs.sort_unstable_by_key(|&(a, b, _)| (a, b));
     pairs.dedup_by_key(|&mut (a, b, _)| (a, b));
     walls.sort_unstable_by_key(|&(row, wall, _)| (row, wall));
