@@ -12,7 +12,7 @@ use spheroflow_systems::ForceModels;
 use spheroflow_systems::boundary_half_cells::pressure_drop;
 use spheroflow_systems::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
 use spheroflow_systems::contact::ContactResults;
-use spheroflow_systems::decomposed_bed::{DecomposedBed, complete_motion, whole_bed_list};
+use spheroflow_systems::decomposed_bed::{DecomposedBed, complete_motion, publish_bed_state, whole_bed_list};
 use spheroflow_systems::decomposition::{Decomposition, largest_reach};
 use spheroflow_systems::diagnostics::BedEnergy;
 use spheroflow_systems::free_rotor;
@@ -22,7 +22,7 @@ use spheroflow_systems::hydrodynamics::{SlipState, VoidFractionState, map_void_f
 use spheroflow_systems::integrate::Gravity;
 use spheroflow_systems::k_epsilon::KEpsilonSettings;
 use spheroflow_systems::neighbours::NeighbourList;
-use spheroflow_systems::particle_arrays::{ParticleArrays, collect_hydrodynamic_forces, publish_motion, publish_state};
+use spheroflow_systems::particle_arrays::{ParticleArrays, collect_hydrodynamic_forces, publish_motion};
 use spheroflow_systems::process_group::ProcessGroup;
 use spheroflow_systems::schedule::{ForceSet, Motion, Phase, PhaseTimings, StepBuilder, Switch, SystemCatalog};
 use spheroflow_systems::shape::{MassProperties, Shape};
@@ -335,7 +335,7 @@ impl Simulation {
     /// Copy the arrays' state into the particle components, when they are behind.
     fn publish(&mut self) {
         let pool = Arc::clone(&self.pool);
-        pool.install(|| publish_state(&mut self.world));
+        pool.install(|| publish_bed_state(&mut self.world));
     }
 
     /// Start the phase timings afresh (see [`Self::enable_timings`]).

@@ -19,7 +19,7 @@
 //! whole bed's relative order and sums each owned particle's contact forces in the whole bed's
 //! order: the run gives the serial run's bits whatever the number of processes.
 //!
-//! The particle components stay whole on every process: [`complete_components`] fills in the
+//! The particle components stay whole on every process: [`publish_bed_state`] fills in the
 //! particles owned elsewhere whenever the state is published, so outputs, checkpoints and the
 //! state hash read the whole bed, and [`complete_motion`] their motion on coupling steps, so that
 //! every process maps the whole bed onto the gas and solves the same gas (replicated).
@@ -30,7 +30,7 @@ use crate::contact_law::ContactHistory;
 use crate::decomposition::Decomposition;
 use crate::domain::Domain;
 use crate::neighbours::{BedExtent, HistoryExport, NeighbourList, NeighbourState, ParticlePair, WallHistory, WallPair};
-use crate::particle_arrays::{ParticleArrays, ParticleGeometry, ParticleLoad, ParticleMotion, ParticleRotation};
+use crate::particle_arrays::{ParticleArrays, ParticleGeometry, ParticleLoad, ParticleMotion, ParticleRotation, publish_state};
 use crate::process_group::ProcessGroup;
 use bevy_ecs::prelude::*;
 use glam::{DQuat, DVec3};
@@ -622,10 +622,18 @@ pub fn update_decomposed_neighbours(
     }
 }
 
+/// [`publish_state`]: the components then hold the whole bed's current state, in a decomposed bed
+/// too, where each process writes its own particles and [`complete_components`] the others'.
+pub fn publish_bed_state(world: &mut World) {
+    if publish_state(world) && world.contains_resource::<DecomposedBed>() {
+        complete_components(world);
+    }
+}
+
 /// Fill the particle components of the particles other processes own with their state, from
 /// every process's published particles: after it, the components hold the whole bed on every
 /// process.
-pub fn complete_components(world: &mut World) {
+fn complete_components(world: &mut World) {
     let local = published(world, PUBLISHED_VALUES, |out, arrays, k| {
         let (r, l) = (&arrays.rotation[k], &arrays.load[k]);
         put_vector(out, r.angular_momentum);

@@ -412,9 +412,11 @@ pub fn collect_hydrodynamic_forces(particles: Query<&HydroForce>, mut arrays: Re
 }
 
 /// Copy the whole state from the arrays into the components, so that code outside the step reads
-/// the current state from them. Does nothing when they already hold it.
-pub fn publish_state(world: &mut World) {
-    let wrote = world.resource_scope(|world, mut arrays: Mut<ParticleArrays>| {
+/// the current state from them; whether it did (nothing is done when they already hold it). In a
+/// decomposed bed it writes the particles this process owns:
+/// [`publish_bed_state`](crate::decomposed_bed::publish_bed_state) completes them.
+pub fn publish_state(world: &mut World) -> bool {
+    world.resource_scope(|world, mut arrays: Mut<ParticleArrays>| {
         if !arrays.live || arrays.published {
             return false;
         }
@@ -450,12 +452,7 @@ pub fn publish_state(world: &mut World) {
         }
         arrays.published = true;
         true
-    });
-    // A process of a decomposed bed has written the particles it owns: the others come from
-    // the processes that own them.
-    if wrote && world.contains_resource::<crate::decomposed_bed::DecomposedBed>() {
-        crate::decomposed_bed::complete_components(world);
-    }
+    })
 }
 
 #[cfg(test)]

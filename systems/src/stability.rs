@@ -23,12 +23,12 @@
 
 use crate::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
 use crate::contact::{ContactResults, OverlapContact};
+use crate::decomposed_bed::publish_bed_state;
 use crate::domain::Domain;
 use crate::gas_fields::GasFields;
 use crate::gas_settings::GasSettings;
 use crate::neighbours::NeighbourList;
 use crate::particle_arrays::ParticleArrays;
-use crate::particle_arrays::publish_state;
 use crate::time::{SimulationClock, TimeStep};
 use bevy_ecs::prelude::*;
 use glam::DVec3;
@@ -466,7 +466,7 @@ fn particle_failure(world: &mut World, domain: &Domain) -> Option<Failure> {
     if passes {
         return None;
     }
-    publish_state(world);
+    publish_bed_state(world);
     let world = &*world;
     let mut query = world.try_query::<(&Pose, &Velocity, &AngularMomentum, &ContactForce, &HydroForce)>()?;
     // Every particle has the same components, so the table chunks hold the particles in index
