@@ -2,10 +2,9 @@
 //! and with `--ranks N` how the bed would be split over N processes.
 
 use crate::input::validate::RunPlan;
-use crate::run::simulation::Simulation;
+use crate::run::simulation::{SetupError, Simulation};
 use crate::run::warm_start::WarmStartRecord;
 use glam::DVec3;
-use spheroflow_systems::decomposition::{Decomposition, DecompositionError, largest_reach};
 use spheroflow_systems::schedule::{Cadence, Phase, Switch};
 use std::fmt::Write as _;
 
@@ -141,13 +140,12 @@ fn switch_on(switch: &Switch, plan: &RunPlan) -> String {
 }
 
 /// The section `spheroflow check --ranks N` adds: how the bed would be split over `ranks`
-/// processes ([`Decomposition::plan`]), the blocks and their widths, the reach and how many
+/// processes ([`Simulation::split_of`]), the blocks and their widths, the reach and how many
 /// particles each process would own and hold as ghosts at the start (when the scenario's
 /// particles can be made here: `positions`). A split that leaves a block thinner than the reach
 /// is refused with the numbers.
-pub fn decomposition_report(plan: &RunPlan, ranks: usize, positions: Option<&[DVec3]>) -> Result<String, DecompositionError> {
-    let reach = largest_reach(plan.shape.length(), plan.scenario.neighbour_skin);
-    let split = Decomposition::plan(&plan.domain, ranks, reach)?;
+pub fn decomposition_report(plan: &RunPlan, ranks: usize, positions: Option<&[DVec3]>) -> Result<String, SetupError> {
+    let (split, reach) = Simulation::split_of(plan, ranks)?;
     let [px, py] = split.blocks();
     let width = split.block_width();
     let mut s = format!("\n# decomposition over {ranks} processes\n");

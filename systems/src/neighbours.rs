@@ -96,6 +96,13 @@ pub fn share_of(speed: f64, horizon: f64, skin: f64) -> f64 {
     (speed * horizon).clamp(0.5 * skin, LARGEST_SHARE * skin)
 }
 
+/// The share of the skin of a particle at `g` moving as `m`: [`share_of`] the largest speed of its
+/// axis points, `|v| + |ω| l/2`.
+#[inline]
+fn particle_share(g: &ParticleGeometry, m: &ParticleMotion, horizon: f64, skin: f64) -> f64 {
+    share_of(m.velocity.length() + m.angular_velocity.length() * g.half_shaft, horizon, skin)
+}
+
 /// The neighbour list and the contact histories it carries.
 #[derive(Resource, Debug)]
 pub struct NeighbourList {
@@ -201,7 +208,7 @@ impl NeighbourList {
     /// their longest length. A process of a decomposed bed takes the whole bed's from all of
     /// them, so that it builds on the whole bed's grid.
     pub fn extent(&self, arrays: &ParticleArrays) -> BedExtent {
-        let (horizon, skin) = (self.horizon, self.skin);
+        let skin = self.skin;
         BedExtent {
             particles: arrays.len(),
             largest_share: arrays
@@ -209,7 +216,7 @@ impl NeighbourList {
                 .par_iter()
                 .zip(arrays.motion.par_iter())
                 .with_min_len(PARTICLE_CHUNK)
-                .map(|(g, m)| share_of(m.velocity.length() + m.angular_velocity.length() * g.half_shaft, horizon, skin))
+                .map(|(g, m)| particle_share(g, m, self.horizon, skin))
                 .reduce(|| 0.5 * skin, f64::max),
             longest: arrays
                 .geometry
@@ -238,9 +245,7 @@ impl NeighbourList {
         let n = arrays.len();
         let same_particles = n == self.reference_position.len();
         let (horizon, skin) = (self.horizon, self.skin);
-        let share = |(g, m): (&ParticleGeometry, &ParticleMotion)| {
-            share_of(m.velocity.length() + m.angular_velocity.length() * g.half_shaft, horizon, skin)
-        };
+        let share = |(g, m): (&ParticleGeometry, &ParticleMotion)| particle_share(g, m, horizon, skin);
         let largest_share = extent.largest_share;
         let reach = extent.longest + 2.0 * largest_share;
         let grid = CellGrid::new(domain, reach, extent.particles);
