@@ -233,8 +233,34 @@ fn mpi_processes() -> anyhow::Result<(Option<mpi::environment::Universe>, sphero
     })
 }
 
+impl Command {
+    /// The command's name, as typed.
+    fn name(&self) -> &'static str {
+        match self {
+            Self::Check { .. } => "check",
+            Self::Run { .. } => "run",
+            Self::Analyze { .. } => "analyze",
+            Self::Study { .. } => "study",
+            Self::Validate { .. } => "validate",
+            Self::Render { .. } => "render",
+            Self::Bench { .. } => "bench",
+            Self::Closures { .. } => "closures",
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Started as several processes by a launcher, only a bed split over them goes on; the first
+    // process says why the others stop.
+    if let Some((rank, size)) = spheroflow::run::launcher::launched_processes()
+        && let Err(e) = spheroflow::run::launcher::refuse_copies(cli.command.name(), size, cfg!(feature = "mpi"))
+    {
+        if rank == 0 {
+            eprintln!("error: {e}");
+        }
+        return ExitCode::FAILURE;
+    }
     let result = match cli.command {
         Command::Check { scenario, set, ranks } => plan(&scenario, &set).and_then(|plan| {
             let split = match ranks {
@@ -455,9 +481,11 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
-            e.downcast_ref::<RunStopped>()
-                .map_or(ExitCode::FAILURE, |stop| ExitCode::from(stop.exit_code()))
+            let stop = e.downcast_ref::<RunStopped>();
+            if !matches!(stop, Some(RunStopped::WithTheFirstProcess { .. })) {
+                eprintln!("error: {e:#}");
+            }
+            stop.map_or(ExitCode::FAILURE, |stop| ExitCode::from(stop.exit_code()))
         }
     }
 }

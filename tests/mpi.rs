@@ -73,8 +73,9 @@ fn a_settling_bed_gives_the_serial_bits_on_two_three_and_four_processes() {
     same_on(&[2, 3, 4], "scenarios/settle_small.ron", &["end_time=0.05"]);
 }
 
-/// The CI study's 300 rods with the paper's gas (3 × 3 × 12 cells, k–ε), 0.03 s: the gas is
-/// solved whole on every process from the whole bed's motion, so it too keeps the serial bits.
+/// The CI study's 300 rods with the paper's gas (3 × 3 × 12 cells, k–ε), 0.03 s: each process
+/// maps and drags the rods it owns and the processes add their cell sums exactly, so the gas every
+/// process solves, and the run, keep the serial bits.
 #[test]
 fn a_fluidised_bed_gives_the_serial_bits_on_two_and_four_processes() {
     same_on(
@@ -140,4 +141,73 @@ fn a_run_continues_on_another_number_of_processes_bit_for_bit() {
             "stopped on {before:?} processes, continued on {after:?}"
         );
     }
+}
+
+/// The same with the gas, stopped between two coupling steps (0.02053 s is step 2053; the gas
+/// steps every 10): the checkpoint must hold every rod's hydrodynamic force as the process that
+/// evaluated it at step 2050 left it, though rods have migrated since.
+#[test]
+fn a_fluidised_run_continues_between_couplings_on_another_number_of_processes() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = "scenarios/paper/bed_tiny.ron";
+    let gas = "gas=Some(GasSpec(cell_size: 0.015, inflow_velocity: 2.89, time_step: 1.0e-4))";
+    let reference = run(None, scenario, &["end_time=0.03", gas], &dir.path().join("whole"));
+    let out = dir.path().join("four_then_two");
+    run(Some(4), scenario, &["end_time=0.02053", gas], &out);
+    let mut c = mpirun(2);
+    c.current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "run",
+            scenario,
+            "--set",
+            "end_time=0.03",
+            "--set",
+            gas,
+            "--threads",
+            "1",
+            "--resume",
+        ])
+        .arg(&out);
+    assert_eq!(hash_of(&c.output().unwrap()), reference, "stopped on 4 processes, continued on 2");
+}
+
+/// SIGUSR1 to mpirun (which passes it on to every process; a batch job asks for it before its time
+/// runs out) stops all the processes at one step with one checkpoint and one message, and the run
+/// continued from it on one process ends in the uninterrupted run's state.
+#[test]
+fn a_signal_stops_every_process_at_one_step_with_a_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = "scenarios/settle_small.ron";
+    let reference = run(None, scenario, &["end_time=0.15"], &dir.path().join("whole"));
+    let out = dir.path().join("stopped");
+    let child = mpirun(2)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["run", scenario, "--set", "end_time=0.15", "--threads", "1", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("mpirun starts");
+    // Once the run has logged a few lines it is stepping on both processes.
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(out.join("log.csv")).map_or(0, |log| log.lines().count()) < 4 {
+        assert!(started.elapsed().as_secs() < 60, "the run logs within a minute");
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let signalled = Command::new("kill").args(["-USR1", &child.id().to_string()]).status().unwrap();
+    assert!(signalled.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(128 + 10), "{stderr}");
+    assert_eq!(
+        stderr.matches("stopped by signal 10").count(),
+        1,
+        "one message, the first process's: {stderr}"
+    );
+    assert!(out.join("checkpoint.ckpt").exists(), "{stderr}");
+    let mut c = spheroflow();
+    c.current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["run", scenario, "--set", "end_time=0.15", "--threads", "1", "--resume"])
+        .arg(&out);
+    assert_eq!(hash_of(&c.output().unwrap()), reference, "continued on one process");
 }

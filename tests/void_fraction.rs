@@ -351,13 +351,11 @@ fn centre_cell_puts_everything_in_the_centre_cell() {
     // The bed version agrees with the cell counts.
     let mut solid = Vec::new();
     SolidVolumeMapper::new(VoidFractionMethod::CentreCell).map_bed(&grid, &poses, &vec![shape; poses.len()], &mut solid);
-    // (summed in the same order as the mapper adds them, so the comparison is exact).
+    // The mapper sums exactly and rounds once (`exact_sum`), so a cell of `n` particles holds
+    // `n V` rounded once: the product of the count and the volume, and the comparison is exact.
     for (c, &s) in solid.iter().enumerate() {
-        let expected = poses
-            .iter()
-            .filter(|p| grid.cell_of(p.position) == Some(c))
-            .fold(0.0, |sum, _| sum + shape.volume());
-        assert_eq!(s, expected, "cell {c}");
+        let count = poses.iter().filter(|p| grid.cell_of(p.position) == Some(c)).count();
+        assert_eq!(s, count as f64 * shape.volume(), "cell {c}");
     }
 }
 

@@ -5,7 +5,7 @@ use crate::input::key_settings::{KeySettings, set_keys};
 use crate::input::parse::read_scenario;
 use crate::input::validate::{RunPlan, validate};
 use anyhow::{Context, Result};
-use signal_hook::consts::{SIGINT, SIGTERM};
+use signal_hook::consts::{SIGINT, SIGTERM, SIGUSR1};
 use signal_hook::flag;
 use std::path::Path;
 use std::sync::Arc;
@@ -27,12 +27,14 @@ pub fn threads(requested: Option<usize>) -> Result<usize> {
     }
 }
 
-/// A flag that SIGINT and SIGTERM set to their number, for a run to stop at with a checkpoint;
-/// a second signal ends the process at once.
+/// A flag that SIGINT, SIGTERM and SIGUSR1 set to their number, for a run to stop at with a
+/// checkpoint; a second signal ends the process at once. SIGUSR1 is the one `mpirun` passes on to
+/// the processes of an MPI job (it ends them on SIGINT and SIGTERM), and the one a batch job asks
+/// for before its time runs out (Slurm's `--signal=USR1@120`).
 pub fn watch_signals() -> Result<Arc<AtomicUsize>> {
     let stop = Arc::new(AtomicUsize::new(0));
     let pending = Arc::new(AtomicBool::new(false));
-    for signal in [SIGINT, SIGTERM] {
+    for signal in [SIGINT, SIGTERM, SIGUSR1] {
         flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&pending)).context("cannot watch for signals")?;
         flag::register(signal, Arc::clone(&pending)).context("cannot watch for signals")?;
         flag::register_usize(signal, Arc::clone(&stop), signal as usize).context("cannot watch for signals")?;

@@ -5,7 +5,8 @@ use super::options::{threads, watch_signals};
 use crate::input::validate::RunPlan;
 use crate::run::processes::Processes;
 use crate::run::resume::resume_point;
-use crate::run::run_loop::{RunOptions, Start, default_output, run_with};
+use crate::run::run_loop::{RunOptions, RunStopped, Start, default_output, run_with};
+use crate::run::simulation::Simulation;
 use anyhow::Result;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -14,8 +15,9 @@ use std::path::{Path, PathBuf};
 /// `resume`; SIGINT and SIGTERM stop it with a checkpoint (a second signal ends it at once).
 ///
 /// On the processes of an MPI job (`processes`), every process runs its block of the bed and the
-/// first writes the outputs; the others write theirs into a temporary folder they remove. Such a
-/// run is not stopped with a checkpoint by a signal: mpirun ends it.
+/// first writes the outputs; the others write theirs into a temporary folder they remove. A
+/// signal that reaches any of them (mpirun passes SIGINT and SIGTERM on to all) stops them all at
+/// the same step, with the first process's checkpoint.
 pub fn run(
     plan: RunPlan,
     scenario: &Path,
@@ -29,29 +31,36 @@ pub fn run(
         None => (out.unwrap_or_else(|| default_output(scenario)), Start::Fresh),
     };
     if !processes.writes_outputs() {
+        // A bed too thin for the processes is refused on every one of them: the first says so.
+        if let Some(group) = &processes.0
+            && Simulation::split_of(&plan, group.size()).is_err()
+        {
+            return Err(RunStopped::WithTheFirstProcess { code: 1 }.into());
+        }
         let scratch = std::env::temp_dir().join(format!("spheroflow-process-{}-{}", processes.rank(), std::process::id()));
         let options = RunOptions {
             threads: threads(threads_requested)?,
             progress: false,
-            stop: None,
+            stop: Some(watch_signals()?),
             processes,
         };
         let result = run_with(plan, &scratch, &options, start);
         let _ = std::fs::remove_dir_all(&scratch);
-        return result.map(|_| ());
+        // A signal's stop and a guard's are every process's, and the first reports them.
+        return result.map(|_| ()).map_err(|e| match e.downcast_ref::<RunStopped>() {
+            Some(stop) => RunStopped::WithTheFirstProcess { code: stop.exit_code() }.into(),
+            None => e,
+        });
     }
     match &start {
         Start::Resume { checkpoint, path } => eprintln!("continuing from {} (step {})", path.display(), checkpoint.step),
         Start::Fresh if resume.is_some() => eprintln!("{} holds no checkpoint yet: starting from the beginning", out.display()),
         Start::Fresh => {}
     }
-    // The processes of an MPI job would see a signal at different steps, and stopping with a
-    // checkpoint needs them all: mpirun's signal ends them instead.
-    let stop = if processes.0.is_some() { None } else { Some(watch_signals()?) };
     let options = RunOptions {
         threads: threads(threads_requested)?,
         progress: std::io::stderr().is_terminal(),
-        stop,
+        stop: Some(watch_signals()?),
         processes,
     };
     let summary = run_with(plan, &out, &options, start)?;

@@ -5,6 +5,7 @@
 pub mod cadence;
 pub mod checkpoint;
 pub mod insertion;
+pub mod launcher;
 pub mod processes;
 pub mod resume;
 pub mod run_folder;

@@ -139,5 +139,11 @@ mod mpi_group {
             self.world.all_reduce_into(&value, &mut out, SystemOperation::sum());
             out
         }
+
+        fn sum_each(&self, local: &[i64]) -> Vec<i64> {
+            let mut out = vec![0i64; local.len()];
+            self.world.all_reduce_into(local, &mut out[..], SystemOperation::sum());
+            out
+        }
     }
 }

@@ -119,6 +119,13 @@ pub enum RunStopped {
         /// The checkpoint written.
         checkpoint: PathBuf,
     },
+    /// A stop or a refusal that every process of an MPI job came to together, which the first
+    /// process reports: the others end with its exit status and say nothing more.
+    #[error("stopped with the first process, which says why (exit status {code})")]
+    WithTheFirstProcess {
+        /// The exit status.
+        code: u8,
+    },
     /// A stability guard failed.
     #[error("{instability}\n{left}")]
     Unstable {
@@ -138,6 +145,7 @@ impl RunStopped {
                 (128 + *signal).min(255) as u8
             }
             Self::Unstable { .. } => 3,
+            Self::WithTheFirstProcess { code } => *code,
         }
     }
 }
@@ -162,6 +170,17 @@ pub fn stop_signal(stop: &Option<Arc<AtomicUsize>>) -> Option<usize> {
     stop.as_ref().map(|s| s.load(Ordering::SeqCst)).filter(|&s| s != 0)
 }
 
+/// The signal to stop on, agreed by every process of the run: the largest any of them has
+/// received, so that all stop at the same step with one checkpoint (a signal reaches the
+/// processes of an MPI job at different steps).
+fn agreed_stop_signal(options: &RunOptions) -> Option<usize> {
+    let signal = stop_signal(&options.stop);
+    match &options.processes.0 {
+        Some(group) => Some(group.max(signal.unwrap_or(0) as f64) as usize).filter(|&s| s != 0),
+        None => signal,
+    }
+}
+
 /// Run `plan` into `out` from `start`.
 ///
 /// The resolved scenario is written first, and the temporaries of writes a kill interrupted are
@@ -182,7 +201,7 @@ pub fn run_with(plan: RunPlan, out: &Path, options: &RunOptions, start: Start) -
     let mut run = Running::begin(plan, out, options, start, &cadence)?;
     let mut step = run.first_step;
     while step < cadence.last_step && !run.came_to_rest {
-        if let Some(signal) = stop_signal(&options.stop) {
+        if let Some(signal) = agreed_stop_signal(options) {
             return Err(run.interrupted(signal));
         }
         let next = cadence.next_after(step);

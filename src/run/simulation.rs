@@ -12,7 +12,7 @@ use spheroflow_systems::ForceModels;
 use spheroflow_systems::boundary_half_cells::pressure_drop;
 use spheroflow_systems::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
 use spheroflow_systems::contact::ContactResults;
-use spheroflow_systems::decomposed_bed::{DecomposedBed, complete_motion, publish_bed_state, whole_bed_list};
+use spheroflow_systems::decomposed_bed::{DecomposedBed, EvaluatedRows, publish_bed_state, whole_bed_list};
 use spheroflow_systems::decomposition::{Decomposition, largest_reach};
 use spheroflow_systems::diagnostics::BedEnergy;
 use spheroflow_systems::free_rotor;
@@ -259,10 +259,12 @@ impl Simulation {
 
     /// Run this process's block of the bed, one of `group`'s ([`DecomposedBed`]): the bed split
     /// as [`Decomposition::plan`] splits it, refused when a block would be thinner than the
-    /// contact reach. The gas, if any, is solved whole on every process.
+    /// contact reach. The gas, if any, is solved whole on every process; each process maps and
+    /// drags the particles it owns, and the processes add their cell sums exactly.
     pub fn decompose(&mut self, group: Arc<dyn ProcessGroup>) -> Result<(), SetupError> {
         let (split, reach) = Self::split_of(&self.plan, group.size())?;
         self.world.insert_resource(DecomposedBed::new(group, split, reach));
+        self.world.insert_resource(EvaluatedRows::default());
         let timed = self.world.contains_resource::<PhaseTimings>();
         (self.schedule, self.catalog) = Self::build_schedule(&mut self.world, self.plan.gas.as_ref().map(|g| &g.forces), timed);
         Ok(())
@@ -278,9 +280,6 @@ impl Simulation {
         }
         if let Some(forces) = forces {
             builder.add_coupled(Phase::Publish, publish_motion);
-            if world.contains_resource::<DecomposedBed>() {
-                builder.add_coupled(Phase::Publish, complete_motion);
-            }
             builder
                 .add_coupled(Phase::VoidFraction, map_void_fraction)
                 .add_coupled(Phase::FluidSolve, solve_gas);

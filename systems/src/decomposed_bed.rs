@@ -21,10 +21,15 @@
 //!
 //! The particle components stay whole on every process: [`publish_bed_state`] fills in the
 //! particles owned elsewhere whenever the state is published, so outputs, checkpoints and the
-//! state hash read the whole bed, and [`complete_motion`] their motion on coupling steps, so that
-//! every process maps the whole bed onto the gas and solves the same gas (replicated).
+//! state hash read the whole bed.
+//!
+//! The coupling is split too: on coupling steps each process maps the particles it owns onto the
+//! gas grid and evaluates their hydrodynamic forces
+//! ([`CoupledParticles`](crate::hydrodynamics::CoupledParticles)), and the processes add their
+//! cell sums exactly ([`crate::exact_sum`]). Every process then holds the whole bed's void
+//! fraction and exchange, the same bits as one process, and solves the same gas (replicated).
 
-use crate::components::{AngularMomentum, ContactForce, Pose, Velocity};
+use crate::components::{AngularMomentum, ContactForce, HydroForce, Pose, Velocity};
 use crate::contact::ContactResults;
 use crate::contact_law::ContactHistory;
 use crate::decomposition::Decomposition;
@@ -54,6 +59,17 @@ const WALL_VALUES: usize = 2 + 12;
 /// Values of a published particle: the row, pose, velocity, angular momentum, contact force and
 /// torque.
 const PUBLISHED_VALUES: usize = 1 + 7 + 6 + 3 + 6;
+
+/// Values of a published hydrodynamic force: the row, drag, pressure force, lift and torque.
+const HYDRO_VALUES: usize = 1 + 12;
+
+/// The query rows whose hydrodynamic forces this process evaluated at the last coupling step
+/// (those it owned then), written by the drag, which starts the `Hydrodynamics` phase. Their
+/// [`HydroForce`] components are this process's to publish until the next coupling step, even
+/// where the particle has since migrated: it is the new owner's array that holds the force, not
+/// its component.
+#[derive(Resource, Debug, Default)]
+pub struct EvaluatedRows(pub Vec<u32>);
 
 /// The processes, with the wall time this process has spent in their operations: sending,
 /// receiving and waiting for the others (the communication share of the step).
@@ -98,6 +114,10 @@ impl ProcessGroup for TimedGroup {
 
     fn sum(&self, value: u64) -> u64 {
         self.timed(|g| g.sum(value))
+    }
+
+    fn sum_each(&self, local: &[i64]) -> Vec<i64> {
+        self.timed(|g| g.sum_each(local))
     }
 }
 
@@ -631,8 +651,8 @@ pub fn publish_bed_state(world: &mut World) {
 }
 
 /// Fill the particle components of the particles other processes own with their state, from
-/// every process's published particles: after it, the components hold the whole bed on every
-/// process.
+/// every process's published particles, and the hydrodynamic forces of those other processes
+/// evaluated ([`EvaluatedRows`]): after it, the components hold the whole bed on every process.
 fn complete_components(world: &mut World) {
     let local = published(world, PUBLISHED_VALUES, |out, arrays, k| {
         let (r, l) = (&arrays.rotation[k], &arrays.load[k]);
@@ -641,7 +661,8 @@ fn complete_components(world: &mut World) {
         put_vector(out, l.contact_torque);
     });
     let gathered = world.resource::<DecomposedBed>().group.all_gather(&local);
-    let by_row = records_by_row(&gathered, PUBLISHED_VALUES, world.resource::<DecomposedBed>().particles);
+    let rows = world.resource::<DecomposedBed>().particles;
+    let by_row = records_by_row(&gathered, PUBLISHED_VALUES, rows);
     let mut query = world.query::<(&mut Pose, &mut Velocity, &mut AngularMomentum, &mut ContactForce)>();
     for (row, (mut pose, mut velocity, mut momentum, mut contact)) in query.iter_mut(world).enumerate() {
         let Some(r) = by_row.get(row).copied().flatten() else {
@@ -655,24 +676,39 @@ fn complete_components(world: &mut World) {
             torque: v(19),
         };
     }
+    complete_hydrodynamic_forces(world, rows);
 }
 
-/// Values of a particle's published motion: the row, pose and velocity.
-const MOTION_VALUES: usize = 1 + 7 + 6;
-
-/// On coupling steps, after [`publish_motion`](crate::particle_arrays::publish_motion): fill in
-/// the pose and velocity of the particles other processes own, so that every process maps the
-/// whole bed onto the gas grid and solves the same gas (the gas is replicated: each process
-/// computes every particle's drag from the same fields, in the same order, which keeps the
-/// serial run's bits).
-pub fn complete_motion(world: &mut World) {
-    let local = published(world, MOTION_VALUES, |_, _, _| {});
+/// Fill the hydrodynamic forces of the particles other processes evaluated at the last coupling
+/// step with theirs; none before the first coupling step, when every process holds the same
+/// (zero, or a checkpoint's).
+fn complete_hydrodynamic_forces(world: &mut World, rows: usize) {
+    let Some(evaluated) = world.get_resource::<EvaluatedRows>() else {
+        return;
+    };
+    let evaluated = evaluated.0.clone();
+    let mut query = world.query::<&HydroForce>();
+    let forces: Vec<HydroForce> = query.iter(world).copied().collect();
+    let mut local = Vec::with_capacity(evaluated.len() * HYDRO_VALUES);
+    for &row in &evaluated {
+        let h = &forces[row as usize];
+        local.push(f64::from(row));
+        for v in [h.drag, h.pressure, h.lift, h.torque] {
+            put_vector(&mut local, v);
+        }
+    }
     let gathered = world.resource::<DecomposedBed>().group.all_gather(&local);
-    let by_row = records_by_row(&gathered, MOTION_VALUES, world.resource::<DecomposedBed>().particles);
-    let mut query = world.query::<(&mut Pose, &mut Velocity)>();
-    for (row, (mut pose, mut velocity)) in query.iter_mut(world).enumerate() {
+    let by_row = records_by_row(&gathered, HYDRO_VALUES, rows);
+    let mut query = world.query::<&mut HydroForce>();
+    for (row, mut hydro) in query.iter_mut(world).enumerate() {
         if let Some(r) = by_row.get(row).copied().flatten() {
-            (*pose.bypass_change_detection(), *velocity.bypass_change_detection()) = take_pose_and_velocity(r);
+            let v = |at: usize| DVec3::new(r[at], r[at + 1], r[at + 2]);
+            *hydro.bypass_change_detection() = HydroForce {
+                drag: v(0),
+                pressure: v(3),
+                lift: v(6),
+                torque: v(9),
+            };
         }
     }
 }

@@ -5,20 +5,30 @@
 //! Drag is evaluated with the gas velocity and void fraction of the cell holding the particle's
 //! centre; its reaction goes to that same cell as the semi-implicit exchange
 //! `β = Σ K_p / V_cell`, `β ū_p = Σ K_p v_p / V_cell` (Eq. 8), which the next gas step uses.
+//!
+//! The sums over particles into cells (solid volume, exchange) are exact ([`crate::exact_sum`]),
+//! so they do not depend on the order of the particles. In a decomposed bed
+//! ([`CoupledParticles`]) each process maps and drags the particles it owns, and the processes add
+//! their cell sums: every process then holds the whole bed's fields, bit for bit those of one
+//! process, and solves the same gas (replicated).
 
 use crate::boundary_half_cells;
 use crate::components::{HydroForce, Pose, Velocity};
+use crate::decomposed_bed::{DecomposedBed, EvaluatedRows};
 use crate::drag_closure::{DragOptions, GasProperties, ReynoldsConvention, ShapeDrag, incidence_angle, reynolds_number};
+use crate::exact_sum::{ExactCells, FixedPoint, largest_magnitude, shared_fixed_point};
 use crate::gas_fields::{GasFields, MomentumExchange};
 use crate::gas_settings::GasSettings;
 use crate::interpolation::{GasInterpolation, Reading};
-use crate::particle_arrays::PARTICLE_CHUNK;
+use crate::particle_arrays::{PARTICLE_CHUNK, ParticleArrays};
+use crate::process_group::ProcessGroup;
 use crate::serial_time::on_one_thread;
 use crate::shape::Shape;
 use crate::time::SimulationClock;
 use crate::vans::advance_gas;
 use crate::void_fraction::{SolidVolumeMapper, void_fraction};
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemParam;
 use glam::DVec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -62,9 +72,38 @@ pub fn is_coupling_step(clock: Res<SimulationClock>, coupling: Res<Coupling>) ->
     clock.step.is_multiple_of(coupling.interval)
 }
 
+/// The particles whose coupling this process evaluates: every particle, unless the bed is
+/// decomposed over processes, where each evaluates those it owns (their components hold the
+/// current motion, [`crate::particle_arrays::publish_motion`]) and adds its cell sums to the other
+/// processes' ([`Self::group`]). Force models skip the rows [`Self::couples`] refuses; their
+/// forces are filled in from the owners when the state is published
+/// ([`crate::decomposed_bed::publish_bed_state`]).
+#[derive(SystemParam)]
+pub struct CoupledParticles<'w> {
+    arrays: Option<Res<'w, ParticleArrays>>,
+    bed: Option<Res<'w, DecomposedBed>>,
+}
+
+impl CoupledParticles<'_> {
+    /// Whether this process evaluates the particle of query row `row`.
+    #[inline]
+    pub fn couples(&self, row: usize) -> bool {
+        match (&self.bed, &self.arrays) {
+            (Some(_), Some(arrays)) => arrays.owns_row(row),
+            _ => true,
+        }
+    }
+
+    /// The processes whose cell sums are added to this one's; none for a bed on one process.
+    pub fn group(&self) -> Option<&dyn ProcessGroup> {
+        self.bed.as_ref().map(|bed| bed.group())
+    }
+}
+
 /// Map particle volume to the gas cells and update the void fraction (two-way coupling only).
 pub fn map_void_fraction(
     particles: Query<(&Pose, &Shape)>,
+    coupled: CoupledParticles,
     coupling: Res<Coupling>,
     mut state: ResMut<VoidFractionState>,
     mut gas: ResMut<GasFields>,
@@ -74,11 +113,14 @@ pub fn map_void_fraction(
     }
     let state = state.as_mut();
     let gas = gas.as_mut();
+    let mapped = |row: usize| coupled.couples(row);
     // The components' own columns when the particles fill one table (a bed of one kind of
     // particle); otherwise a copy of them, table after table, in the query's order.
     let tables: Vec<(&[Pose], &[Shape])> = particles.contiguous_iter().expect("particle components are table-stored").collect();
     if let [(poses, shapes)] = tables.as_slice() {
-        state.mapper.map_bed(&gas.grid, poses, shapes, &mut state.solid);
+        state
+            .mapper
+            .map_part(&gas.grid, poses, shapes, &mapped, coupled.group(), &mut state.solid);
     } else {
         let (poses, shapes): (Vec<Pose>, Vec<Shape>) = on_one_thread(|| {
             tables
@@ -86,7 +128,9 @@ pub fn map_void_fraction(
                 .flat_map(|(poses, shapes)| poses.iter().copied().zip(shapes.iter().copied()))
                 .unzip()
         });
-        state.mapper.map_bed(&gas.grid, &poses, &shapes, &mut state.solid);
+        state
+            .mapper
+            .map_part(&gas.grid, &poses, &shapes, &mapped, coupled.group(), &mut state.solid);
     }
     on_one_thread(|| void_fraction(&gas.grid, &state.solid, coupling.void_floor, &mut gas.void_fraction));
     if gas.last_solve.is_none() {
@@ -196,6 +240,9 @@ impl LocalGas {
     }
 }
 
+/// Fewest particles a thread adds to the exchange's cell sums ([`ExactCells::of_items`]).
+const PARTICLES_PER_THREAD: usize = 4096;
+
 /// Cells per parallel task of [`CellGas::of`].
 const CELL_CHUNK: usize = 512;
 
@@ -233,18 +280,27 @@ pub fn append_table<T>(all: &mut Vec<T>, table: Vec<T>) {
     }
 }
 
-/// Add `−F_p / V_cell` of every particle to the explicit force density of its cell, in particle
-/// order (the sum does not depend on the number of threads): the reaction the gas feels of
-/// particle forces other than drag (`f_explicit` of the gas momentum equation). With weights
-/// (trilinear reading) the force is spread over their cells.
-pub fn add_explicit_reaction(gas: &mut GasFields, forces: impl IntoIterator<Item = (Reading, DVec3)>) {
+/// Add `−F_p / V_cell` of every particle to the explicit force density of its cell, summed
+/// exactly over the particles and the processes of `group` ([`crate::exact_sum`]): the reaction
+/// the gas feels of particle forces other than drag (`f_explicit` of the gas momentum equation).
+/// With weights (trilinear reading) the force is spread over their cells. `None` stands for a
+/// particle another process evaluates.
+pub fn add_explicit_reaction(gas: &mut GasFields, forces: &[Option<(Reading, DVec3)>], group: Option<&dyn ProcessGroup>) {
     let volume = gas.grid.cell_volume();
-    let explicit = &mut gas.exchange.explicit_force;
-    on_one_thread(|| {
-        for (reading, force) in forces {
-            reading.spread(force, |c, share| explicit[c] -= share / volume);
+    let evaluated = forces.iter().flatten();
+    let count = evaluated.clone().map(|(reading, _)| reading.cells() as u64).sum();
+    let largest = largest_magnitude(evaluated.flat_map(|(_, force)| force.to_array()));
+    let point = shared_fixed_point(count, largest, group);
+    // Each cell's `Σ F_p`, divided by the cell's volume once.
+    let mut sums = ExactCells::of_items(gas.grid.cell_count(), [point; 3], forces, PARTICLES_PER_THREAD, |sums, particle| {
+        if let Some((reading, force)) = particle {
+            reading.spread(*force, |c, share| sums.add(c, share.to_array()));
         }
     });
+    sums.gather(group);
+    for (c, explicit) in gas.exchange.explicit_force.iter_mut().enumerate() {
+        *explicit -= DVec3::new(sums.value(c, 0), sums.value(c, 1), sums.value(c, 2)) / volume;
+    }
 }
 
 /// Drag and pressure-gradient force on every particle; gather the exchange for the next gas step.
@@ -253,26 +309,38 @@ pub fn add_explicit_reaction(gas: &mut GasFields, forces: impl IntoIterator<Item
 /// and resets `lift` and `torque` to zero, and starts the exchange with `explicit_force` zero.
 /// The force models added after it in the phase (lift, torques) add to those fields and to the
 /// exchange, so two models of one kind sum instead of overwriting each other.
+///
+/// The exchange `β = Σ K_p / V_cell`, `β ū_p = Σ K_p v_p / V_cell` (Eq. 8) is summed exactly over
+/// the particles this process evaluates ([`CoupledParticles`]) and then over the processes; in a
+/// decomposed bed it also records which rows it evaluated ([`EvaluatedRows`]).
 pub fn compute_drag(
     mut particles: Query<(&Pose, &Velocity, &Shape, &mut HydroForce, &mut SlipState)>,
+    coupled: CoupledParticles,
+    evaluated: Option<ResMut<EvaluatedRows>>,
     settings: Res<GasSettings>,
     coupling: Res<Coupling>,
     mut gas: ResMut<GasFields>,
 ) {
     let properties = settings.properties();
     let fields = &*gas;
+    if let Some(mut evaluated) = evaluated {
+        let rows = particles.iter().len() as u32;
+        evaluated.0 = (0..rows).filter(|&row| coupled.couples(row as usize)).collect();
+    }
     // The flow-independent part of the closure, worked out once for the bed's shape.
     let Some(bed_shape) = particles.iter().next().map(|(_, _, shape, _, _)| ShapeDrag::new(shape)) else {
         gas.exchange = MomentumExchange::zero(gas.grid.cell_count());
         return;
     };
     let cell_gas = CellGas::of(fields, &settings);
-    // Each particle's cell, drag coefficient and velocity, in particle order: its share of the
-    // exchange.
-    let mut shares: Vec<(Reading, f64, DVec3)> = Vec::new();
+    // Each particle's cell, drag coefficient and velocity, its share of the exchange (`None` for
+    // a particle another process evaluates).
+    let mut shares: Vec<Option<(Reading, f64, DVec3)>> = Vec::new();
+    let mut start = 0;
     for (poses, velocities, shapes, mut hydro, mut state) in particles.contiguous_iter_mut().expect("particle components are table-stored")
     {
-        let chunk: Vec<(Reading, f64, DVec3)> = (
+        let len = poses.len();
+        let chunk: Vec<Option<(Reading, f64, DVec3)>> = (
             poses,
             velocities,
             shapes,
@@ -280,8 +348,12 @@ pub fn compute_drag(
             state.bypass_change_detection(),
         )
             .into_par_iter()
+            .enumerate()
             .with_min_len(PARTICLE_CHUNK)
-            .map(|(pose, velocity, shape, hydro, state)| {
+            .map(|(r, (pose, velocity, shape, hydro, state))| {
+                if !coupled.couples(start + r) {
+                    return None;
+                }
                 let closure = if *shape == bed_shape.shape {
                     bed_shape
                 } else {
@@ -301,25 +373,38 @@ pub fn compute_drag(
                     lift: DVec3::ZERO,
                     torque: DVec3::ZERO,
                 };
-                (reading, d.coefficient, velocity.linear)
+                Some((reading, d.coefficient, velocity.linear))
             })
             .collect();
         append_table(&mut shares, chunk);
+        start += len;
     }
     let gas = gas.as_mut();
     let cells = gas.grid.cell_count();
-    gas.exchange = on_one_thread(|| {
-        let mut exchange = MomentumExchange::zero(cells);
-        if coupling.mode == CouplingMode::TwoWay {
-            let volume = gas.grid.cell_volume();
-            // In particle order, so the sums do not depend on the number of threads.
-            for (reading, coefficient, velocity) in &shares {
+    let mut exchange = MomentumExchange::zero(cells);
+    if coupling.mode == CouplingMode::TwoWay {
+        let volume = gas.grid.cell_volume();
+        let group = coupled.group();
+        // Each cell's `Σ K_p` and `Σ K_p v_p`, divided by the cell's volume once.
+        let (count, largest) = shares.iter().flatten().fold((0, [0.0; 2]), |(n, [k_max, m_max]), (reading, k, v)| {
+            let m = largest_magnitude((*k * *v).to_array());
+            (n + reading.cells() as u64, [largest_magnitude([*k, k_max]), m.max(m_max)])
+        });
+        let [coefficient, momentum] = largest.map(|largest| shared_fixed_point(count, largest, group));
+        let points: [FixedPoint; 4] = [coefficient, momentum, momentum, momentum];
+        let mut sums = ExactCells::of_items(cells, points, &shares, PARTICLES_PER_THREAD, |sums, particle| {
+            if let Some((reading, coefficient, velocity)) = particle {
                 reading.spread(*coefficient, |c, share| {
-                    exchange.beta[c] += share / volume;
-                    exchange.beta_velocity[c] += share * *velocity / volume;
+                    let [x, y, z] = (share * *velocity).to_array();
+                    sums.add(c, [share, x, y, z]);
                 });
             }
+        });
+        sums.gather(group);
+        for c in 0..cells {
+            exchange.beta[c] = sums.value(c, 0) / volume;
+            exchange.beta_velocity[c] = DVec3::new(sums.value(c, 1), sums.value(c, 2), sums.value(c, 3)) / volume;
         }
-        exchange
-    });
+    }
+    gas.exchange = exchange;
 }

@@ -63,6 +63,15 @@ impl Reading {
         }
     }
 
+    /// Number of cells [`Self::spread`] hands a value to: 1, or 8 with weights.
+    #[inline]
+    pub fn cells(&self) -> usize {
+        match &self.weights {
+            None => 1,
+            Some(w) => w.cells.len(),
+        }
+    }
+
     /// Hand `value` to `add` for the cells it goes to: all of it to the cell, or `w_c value`
     /// to each weighted cell.
     #[inline]

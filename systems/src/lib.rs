@@ -18,6 +18,7 @@ pub mod domain;
 mod drag;
 pub mod drag_closure;
 pub mod elliptic;
+pub mod exact_sum;
 mod face_stencil;
 pub mod face_void_fractions;
 pub mod fitted_range;

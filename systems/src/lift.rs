@@ -14,7 +14,7 @@ use crate::fitted_range::{FittedRange, SANJEEVI_RANGE, ZASTAWNY_RANGE};
 use crate::force_model::{ClosureColumn, ForceModel, Refusal, finite_coefficients};
 use crate::gas_fields::GasFields;
 use crate::gas_settings::GasSettings;
-use crate::hydrodynamics::{Coupling, CouplingMode, SlipState, add_explicit_reaction, append_table};
+use crate::hydrodynamics::{CoupledParticles, Coupling, CouplingMode, SlipState, add_explicit_reaction, append_table};
 use crate::interpolation::Reading;
 use crate::lift_torque_closure::{OrientationFit, SanjeeviLift, ZastawnyLift, lift_force};
 use crate::particle_arrays::PARTICLE_CHUNK;
@@ -115,9 +115,10 @@ impl LiftModel {
 
 /// Lift on every particle, added to `HydroForce.lift` (which the drag has reset); in two-way
 /// coupling its reaction `−F_L / V_cell` is added to `GasFields.exchange.explicit_force` of the
-/// particle's cell, in particle order.
+/// particle's cell, summed exactly ([`add_explicit_reaction`]).
 pub fn compute_lift(
     mut particles: Query<(&Pose, &SlipState, &mut HydroForce)>,
+    coupled: CoupledParticles,
     settings: Res<GasSettings>,
     coupling: Res<Coupling>,
     model: Res<LiftModel>,
@@ -125,21 +126,28 @@ pub fn compute_lift(
 ) {
     let density = settings.density;
     let grid = gas.grid;
-    let mut per_particle: Vec<(Reading, DVec3)> = Vec::new();
+    let mut per_particle: Vec<Option<(Reading, DVec3)>> = Vec::new();
+    let mut start = 0;
     for (poses, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
-        let chunk: Vec<(Reading, DVec3)> = (poses, states, hydro.bypass_change_detection())
+        let len = poses.len();
+        let chunk: Vec<Option<(Reading, DVec3)>> = (poses, states, hydro.bypass_change_detection())
             .into_par_iter()
+            .enumerate()
             .with_min_len(PARTICLE_CHUNK)
-            .map(|(pose, state, hydro)| {
+            .map(|(r, (pose, state, hydro))| {
+                if !coupled.couples(start + r) {
+                    return None;
+                }
                 let force = model.force_in(density, pose.axis(), state);
                 hydro.lift += force;
                 // The reaction goes where the drag read the gas, with its weights.
-                (coupling.interpolation.reading(&grid, pose.position), force)
+                Some((coupling.interpolation.reading(&grid, pose.position), force))
             })
             .collect();
         append_table(&mut per_particle, chunk);
+        start += len;
     }
     if coupling.mode == CouplingMode::TwoWay {
-        add_explicit_reaction(gas.as_mut(), per_particle);
+        add_explicit_reaction(gas.as_mut(), &per_particle, coupled.group());
     }
 }

@@ -26,7 +26,7 @@ use crate::fitted_range::FittedRange;
 use crate::force_model::{ForceModel, Refusal};
 use crate::gas_fields::GasFields;
 use crate::gas_settings::GasSettings;
-use crate::hydrodynamics::{Coupling, CouplingMode, SlipState, add_explicit_reaction, append_table};
+use crate::hydrodynamics::{CoupledParticles, Coupling, CouplingMode, SlipState, add_explicit_reaction, append_table};
 use crate::interpolation::Reading;
 use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::rotational_torque::relative_rotation;
@@ -116,9 +116,10 @@ impl ForceModel for MagnusLiftModel {
 }
 
 /// Magnus lift on every particle, added to `HydroForce.lift`; in two-way coupling its reaction
-/// `−F_M / V_cell` goes to the explicit force of the cells the drag read, in particle order.
+/// `−F_M / V_cell` goes to the explicit force of the cells the drag read, summed exactly.
 pub fn compute_magnus_lift(
     mut particles: Query<(&Pose, &Velocity, &SlipState, &mut HydroForce)>,
+    coupled: CoupledParticles,
     settings: Res<GasSettings>,
     coupling: Res<Coupling>,
     model: Res<MagnusLiftModel>,
@@ -126,22 +127,29 @@ pub fn compute_magnus_lift(
 ) {
     let properties = settings.properties();
     let fields = &*gas;
-    let mut per_particle: Vec<(Reading, DVec3)> = Vec::new();
+    let mut per_particle: Vec<Option<(Reading, DVec3)>> = Vec::new();
+    let mut start = 0;
     for (poses, velocities, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
-        let chunk: Vec<(Reading, DVec3)> = (poses, velocities, states, hydro.bypass_change_detection())
+        let len = poses.len();
+        let chunk: Vec<Option<(Reading, DVec3)>> = (poses, velocities, states, hydro.bypass_change_detection())
             .into_par_iter()
+            .enumerate()
             .with_min_len(PARTICLE_CHUNK)
-            .map(|(pose, velocity, state, hydro)| {
+            .map(|(r, (pose, velocity, state, hydro))| {
+                if !coupled.couples(start + r) {
+                    return None;
+                }
                 let rotation = relative_rotation(velocity.angular, fields.cell_vorticity(state.gas.cell));
                 let force = model.force(&properties, state.diameter, state.gas.slip, rotation);
                 hydro.lift += force;
-                (coupling.interpolation.reading(&fields.grid, pose.position), force)
+                Some((coupling.interpolation.reading(&fields.grid, pose.position), force))
             })
             .collect();
         append_table(&mut per_particle, chunk);
+        start += len;
     }
     if coupling.mode == CouplingMode::TwoWay {
-        add_explicit_reaction(gas.as_mut(), per_particle);
+        add_explicit_reaction(gas.as_mut(), &per_particle, coupled.group());
     }
 }
 

@@ -202,6 +202,13 @@ impl ParticleArrays {
         self.owned.get(k).copied().unwrap_or(true)
     }
 
+    /// Whether this process owns the particle of query row `row`: always in a whole bed; in a
+    /// decomposed one, not for ghosts and rows held elsewhere.
+    #[inline]
+    pub fn owns_row(&self, row: usize) -> bool {
+        held(self, row).is_some()
+    }
+
     /// The array indices in increasing query row.
     pub fn rows_in_order(&self) -> std::borrow::Cow<'_, [u32]> {
         if self.rank.len() == self.order.len() {

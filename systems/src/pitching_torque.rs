@@ -12,7 +12,7 @@ use crate::drag_closure::{GasProperties, ReynoldsConvention};
 use crate::fitted_range::{FittedRange, SANJEEVI_RANGE, ZASTAWNY_RANGE};
 use crate::force_model::{ClosureColumn, ForceModel, Refusal, finite_coefficients};
 use crate::gas_settings::GasSettings;
-use crate::hydrodynamics::SlipState;
+use crate::hydrodynamics::{CoupledParticles, SlipState};
 use crate::lift_torque_closure::{OrientationFit, SanjeeviTorque, ZastawnyTorque, pitching_torque};
 use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::schedule::{Phase, StepBuilder};
@@ -107,14 +107,20 @@ impl TorqueModel {
 /// Pitching torque on every particle, added to `HydroForce.torque`.
 pub fn compute_pitching_torque(
     mut particles: Query<(&Pose, &SlipState, &mut HydroForce)>,
+    coupled: CoupledParticles,
     settings: Res<GasSettings>,
     model: Res<TorqueModel>,
 ) {
     let density = settings.density;
+    let mut start = 0;
     for (poses, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
+        let len = poses.len();
         (poses, states, hydro.bypass_change_detection())
             .into_par_iter()
+            .enumerate()
             .with_min_len(PARTICLE_CHUNK)
-            .for_each(|(pose, state, hydro)| hydro.torque += model.torque_in(density, pose.axis(), state));
+            .filter(|&(r, _)| coupled.couples(start + r))
+            .for_each(|(_, (pose, state, hydro))| hydro.torque += model.torque_in(density, pose.axis(), state));
+        start += len;
     }
 }

@@ -27,4 +27,8 @@ pub trait ProcessGroup: Send + Sync {
 
     /// The sum of what every process passed (exact: integers).
     fn sum(&self, value: u64) -> u64;
+
+    /// The element-wise sum of what every process passed (exact: integers), `local` as long on
+    /// every process.
+    fn sum_each(&self, local: &[i64]) -> Vec<i64>;
 }

@@ -16,7 +16,7 @@ use crate::drag_closure::GasProperties;
 use crate::force_model::{ForceModel, Refusal, finite_coefficients};
 use crate::gas_fields::GasFields;
 use crate::gas_settings::GasSettings;
-use crate::hydrodynamics::SlipState;
+use crate::hydrodynamics::{CoupledParticles, SlipState};
 use crate::lift_torque_closure::coefficient_list;
 use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::schedule::{Phase, StepBuilder};
@@ -121,20 +121,26 @@ pub fn relative_rotation(angular_velocity: DVec3, vorticity: DVec3) -> DVec3 {
 /// Rotational torque on every particle, added to `HydroForce.torque`.
 pub fn compute_rotational_torque(
     mut particles: Query<(&Velocity, &Shape, &SlipState, &mut HydroForce)>,
+    coupled: CoupledParticles,
     settings: Res<GasSettings>,
     model: Res<RotationalTorqueModel>,
     gas: Res<GasFields>,
 ) {
     let properties = settings.properties();
     let fields = &*gas;
+    let mut start = 0;
     for (velocities, shapes, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
+        let len = velocities.len();
         (velocities, shapes, states, hydro.bypass_change_detection())
             .into_par_iter()
+            .enumerate()
             .with_min_len(PARTICLE_CHUNK)
-            .for_each(|(velocity, shape, state, hydro)| {
+            .filter(|&(r, _)| coupled.couples(start + r))
+            .for_each(|(_, (velocity, shape, state, hydro))| {
                 let rotation = relative_rotation(velocity.angular, fields.cell_vorticity(state.gas.cell));
                 hydro.torque += model.torque(shape, &properties, rotation);
             });
+        start += len;
     }
 }
 

@@ -16,10 +16,12 @@
 //!
 //! [`SolidVolumeMapper::map_bed`] maps a whole bed in parallel; the result does not depend on the
 //! thread count because each particle's shares are computed on their own and then added to the
-//! cells serially, in particle order.
+//! cells exactly ([`crate::exact_sum`]), which makes the sums independent of their order.
 
 use crate::components::{Pose, axis_of};
+use crate::exact_sum::{ExactCells, largest_magnitude, shared_fixed_point};
 use crate::fluid_grid::{FluidGrid, clamped_index};
+use crate::process_group::ProcessGroup;
 use crate::shape::Shape;
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
@@ -432,12 +434,27 @@ impl SolidVolumeMapper {
     /// cell, particle `i` having pose `poses[i]` and shape `shapes[i]`.
     ///
     /// Each particle's shares are computed in parallel (rayon, [`ShapeMapping::map_particle`]),
-    /// then added to the cells serially in particle order, so every cell's sum is taken in the same
-    /// order whatever the thread count: the result is bit-identical for any number of threads.
-    /// The serial part is one addition per share (one to a few per particle); the parallel part
-    /// costs what [`SatellitePoints::map_particle`] or [`CentreCell::map_particle`] does.
-    /// The total over all cells equals the particles' total volume to rounding.
+    /// then added to the cells exactly ([`crate::exact_sum`], one fixed-point addition per share,
+    /// on every thread): every cell's sum is the same bits in any order, so the result is
+    /// bit-identical for any number of threads. The total over all cells equals the particles'
+    /// total volume to rounding.
     pub fn map_bed(&mut self, grid: &FluidGrid, poses: &[Pose], shapes: &[Shape], solid: &mut Vec<f64>) {
+        self.map_part(grid, poses, shapes, &|_| true, None, solid);
+    }
+
+    /// [`Self::map_bed`] for the particles `mapped(i)` of the bed, and every process's share of
+    /// it: the solid volume of each cell is summed exactly over the mapped particles
+    /// ([`crate::exact_sum`]) and then over the processes of `group`, so that it is the same bits
+    /// whichever process maps which particle, and in whichever order.
+    pub fn map_part(
+        &mut self,
+        grid: &FluidGrid,
+        poses: &[Pose],
+        shapes: &[Shape],
+        mapped: &(dyn Fn(usize) -> bool + Sync),
+        group: Option<&dyn ProcessGroup>,
+        solid: &mut Vec<f64>,
+    ) {
         assert_eq!(poses.len(), shapes.len(), "one shape per pose");
         crate::serial_time::on_one_thread(|| {
             self.kinds.clear();
@@ -468,48 +485,69 @@ impl SolidVolumeMapper {
             self.buffers.resize_with(chunks, Vec::new);
         }
         let mappings = &self.mappings;
-        poses
+        let (count, largest) = poses
             .par_chunks(CHUNK)
             .zip(self.kinds.par_chunks(CHUNK))
             .zip(self.buffers[..chunks].par_iter_mut())
-            .for_each(|((poses, kinds), buffer)| {
+            .enumerate()
+            .map(|(chunk, ((poses, kinds), buffer))| {
                 buffer.clear();
-                map_chunk(mappings, grid, poses, kinds, buffer);
-            });
-        crate::serial_time::on_one_thread(|| {
-            solid.clear();
-            solid.resize(grid.cell_count(), 0.0);
-            for buffer in &self.buffers[..chunks] {
-                for share in buffer {
-                    solid[share.cell] += share.volume;
-                }
+                let run = ParticleRun {
+                    mappings,
+                    grid,
+                    poses,
+                    kinds,
+                    mapped: &|i| mapped(chunk * CHUNK + i),
+                };
+                map_chunk(&run, buffer);
+                (buffer.len() as u64, largest_magnitude(buffer.iter().map(|share| share.volume)))
+            })
+            .reduce(|| (0, 0.0), |(n, x), (m, y)| (n + m, x.max(y)));
+        let point = shared_fixed_point(count, largest, group);
+        let mut sums = ExactCells::of_items(grid.cell_count(), [point], &self.buffers[..chunks], 4096 / CHUNK, |sums, buffer| {
+            for share in buffer {
+                sums.add(share.cell, [share.volume]);
             }
         });
+        sums.gather(group);
+        solid.clear();
+        solid.extend((0..grid.cell_count()).map(|c| sums.value(c, 0)));
     }
 }
 
-/// Append the shares of the particles `poses` (of mapping `kinds`) to `buffer`, with AVX2 where
-/// the processor has it (the same shares either way: the loops do the same operations, more at a
-/// time).
-fn map_chunk(mappings: &[ShapeMapping], grid: &FluidGrid, poses: &[Pose], kinds: &[u32], buffer: &mut Vec<CellShare>) {
+/// A run of particles to map: their poses, the index of each one's mapping among `mappings`, and
+/// which of them to map (`mapped(i)` for the run's `i`-th).
+struct ParticleRun<'a> {
+    mappings: &'a [ShapeMapping],
+    grid: &'a FluidGrid,
+    poses: &'a [Pose],
+    kinds: &'a [u32],
+    mapped: &'a dyn Fn(usize) -> bool,
+}
+
+/// Append the shares of the particles of `run` to `buffer`, with AVX2 where the processor has it
+/// (the same shares either way: the loops do the same operations, more at a time).
+fn map_chunk(run: &ParticleRun, buffer: &mut Vec<CellShare>) {
     #[inline(always)]
-    fn map(mappings: &[ShapeMapping], grid: &FluidGrid, poses: &[Pose], kinds: &[u32], buffer: &mut Vec<CellShare>) {
-        for (pose, &kind) in poses.iter().zip(kinds) {
-            mappings[kind as usize].map_particle(grid, pose, buffer);
+    fn map(run: &ParticleRun, buffer: &mut Vec<CellShare>) {
+        for (i, (pose, &kind)) in run.poses.iter().zip(run.kinds).enumerate() {
+            if (run.mapped)(i) {
+                run.mappings[kind as usize].map_particle(run.grid, pose, buffer);
+            }
         }
     }
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn map_avx2(mappings: &[ShapeMapping], grid: &FluidGrid, poses: &[Pose], kinds: &[u32], buffer: &mut Vec<CellShare>) {
-        map(mappings, grid, poses, kinds, buffer);
+    fn map_avx2(run: &ParticleRun, buffer: &mut Vec<CellShare>) {
+        map(run, buffer);
     }
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor has AVX2, checked just above.
-        unsafe { map_avx2(mappings, grid, poses, kinds, buffer) };
+        unsafe { map_avx2(run, buffer) };
         return;
     }
-    map(mappings, grid, poses, kinds, buffer);
+    map(run, buffer);
 }
 
 /// Fill `void` (resized like `solid`) with the void fraction of every cell,
