@@ -5,6 +5,12 @@
 //! A model's systems run in the `Hydrodynamics` phase on coupling steps, after the drag, which
 //! starts the phase afresh (it writes drag and pressure and resets lift, torque and the
 //! exchange); the others add to what it wrote, in the order the registry lists them.
+//!
+//! In a bed split over processes a system evaluates only the particles this process owns: it
+//! takes [`CoupledParticles`](crate::hydrodynamics::CoupledParticles) and skips the rows its
+//! `couples` refuses, and it hands its reaction on the gas to
+//! [`add_explicit_reaction`](crate::hydrodynamics::add_explicit_reaction), which sums it exactly
+//! over the particles and the processes. The lift and torque models show both.
 
 use crate::fitted_range::FittedRange;
 use crate::schedule::StepBuilder;
