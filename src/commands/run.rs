@@ -6,7 +6,7 @@ use crate::input::validate::RunPlan;
 use crate::run::processes::Processes;
 use crate::run::resume::resume_point;
 use crate::run::run_loop::{RunOptions, RunStopped, Start, default_output, run_with};
-use crate::run::simulation::Simulation;
+use crate::run::simulation::SetupError;
 use anyhow::Result;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -31,12 +31,6 @@ pub fn run(
         None => (out.unwrap_or_else(|| default_output(scenario)), Start::Fresh),
     };
     if !processes.writes_outputs() {
-        // A bed too thin for the processes is refused on every one of them: the first says so.
-        if let Some(group) = &processes.0
-            && Simulation::split_of(&plan, group.size()).is_err()
-        {
-            return Err(RunStopped::WithTheFirstProcess { code: 1 }.into());
-        }
         let scratch = std::env::temp_dir().join(format!("spheroflow-process-{}-{}", processes.rank(), std::process::id()));
         let options = RunOptions {
             threads: threads(threads_requested)?,
@@ -46,10 +40,16 @@ pub fn run(
         };
         let result = run_with(plan, &scratch, &options, start);
         let _ = std::fs::remove_dir_all(&scratch);
-        // A signal's stop and a guard's are every process's, and the first reports them.
-        return result.map(|_| ()).map_err(|e| match e.downcast_ref::<RunStopped>() {
-            Some(stop) => RunStopped::WithTheFirstProcess { code: stop.exit_code() }.into(),
-            None => e,
+        // A signal's stop, a guard's and the refusal of a bed too thin for the processes are every
+        // process's, and the first reports them.
+        return result.map(|_| ()).map_err(|e| {
+            if let Some(stop) = e.downcast_ref::<RunStopped>() {
+                RunStopped::WithTheFirstProcess { code: stop.exit_code() }.into()
+            } else if matches!(e.downcast_ref::<SetupError>(), Some(SetupError::Decomposition(_))) {
+                RunStopped::WithTheFirstProcess { code: 1 }.into()
+            } else {
+                e
+            }
         });
     }
     match &start {
