@@ -231,7 +231,7 @@ pub fn window_analysis(run_dir: &Path, from: f64) -> Result<RunAnalysis, Analyze
 }
 
 /// The summaries of each whole block of `block` seconds of the samples of the run in `run_dir`
-/// from `from` on, or from its first sample (see [`blocks_of`]).
+/// from `from` on, or from its first sample (see `blocks_of`).
 pub fn block_summaries(run_dir: &Path, from: Option<f64>, block: f64) -> Result<BlockSummaries, AnalyzeError> {
     let (reader, range) = samples_from(run_dir, from)?;
     blocks_of(run_dir, None, &reader, range, block)

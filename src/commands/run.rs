@@ -11,7 +11,7 @@ use anyhow::Result;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-/// `spheroflow run`: afresh into `out` (default: out/<scenario name>), or continuing the run at
+/// `spheroflow run`: afresh into `out` (default: `out/<scenario name>`), or continuing the run at
 /// `resume`; SIGINT and SIGTERM stop it with a checkpoint (a second signal ends it at once).
 ///
 /// On the processes of an MPI job (`processes`), every process runs its block of the bed and the

@@ -643,7 +643,7 @@ pub fn update_decomposed_neighbours(
 }
 
 /// [`publish_state`]: the components then hold the whole bed's current state, in a decomposed bed
-/// too, where each process writes its own particles and [`complete_components`] the others'.
+/// too, where each process writes its own particles and the others' are filled in from their owners.
 pub fn publish_bed_state(world: &mut World) {
     if publish_state(world) && world.contains_resource::<DecomposedBed>() {
         complete_components(world);

@@ -1,6 +1,6 @@
 //! What a force model is: a parameter struct that a scenario names under `gas.forces`, its
 //! check, and how it puts its systems into the step (ARCHITECTURE: force models are systems
-//! plugged into the step). Every model is listed once, in [`crate::force_models`].
+//! plugged into the step). Every model is listed once, in the crate's `force_models` module.
 //!
 //! A model's systems run in the `Hydrodynamics` phase on coupling steps, after the drag, which
 //! starts the phase afresh (it writes drag and pressure and resets lift, torque and the
@@ -8,7 +8,9 @@
 //!
 //! In a bed split over processes a system evaluates only the particles this process owns: it
 //! takes [`CoupledParticles`](crate::hydrodynamics::CoupledParticles) and skips the rows its
-//! `couples` refuses, and it hands its reaction on the gas to
+//! `couples` refuses (a table's rows start where
+//! [`with_first_rows`](crate::hydrodynamics::with_first_rows) says), and it hands its reaction on
+//! the gas, each particle's centre and force, to
 //! [`add_explicit_reaction`](crate::hydrodynamics::add_explicit_reaction), which sums it exactly
 //! over the particles and the processes. The lift and torque models show both.
 

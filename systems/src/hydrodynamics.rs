@@ -16,7 +16,7 @@ use crate::boundary_half_cells;
 use crate::components::{HydroForce, Pose, Velocity};
 use crate::decomposed_bed::{DecomposedBed, EvaluatedRows};
 use crate::drag_closure::{DragOptions, GasProperties, ReynoldsConvention, ShapeDrag, incidence_angle, reynolds_number};
-use crate::exact_sum::{ExactCells, FixedPoint, largest_magnitude, shared_fixed_point};
+use crate::exchange_sums::{ParticleTerm, spread_exactly};
 use crate::gas_fields::{GasFields, MomentumExchange};
 use crate::gas_settings::GasSettings;
 use crate::interpolation::{GasInterpolation, Reading};
@@ -98,6 +98,17 @@ impl CoupledParticles<'_> {
     pub fn group(&self) -> Option<&dyn ProcessGroup> {
         self.bed.as_ref().map(|bed| bed.group())
     }
+}
+
+/// Each table of a query's `contiguous_iter` (or `_mut`) with the query row of its first
+/// particle, so that a system over the tables can ask [`CoupledParticles::couples`] about the
+/// row `first + r` of its `r`-th particle; `len` gives a table's particle count.
+pub fn with_first_rows<T>(tables: impl Iterator<Item = T>, len: impl Fn(&T) -> usize) -> impl Iterator<Item = (usize, T)> {
+    tables.scan(0, move |next, table| {
+        let first = *next;
+        *next += len(&table);
+        Some((first, table))
+    })
 }
 
 /// Map particle volume to the gas cells and update the void fraction (two-way coupling only).
@@ -240,9 +251,6 @@ impl LocalGas {
     }
 }
 
-/// Fewest particles a thread adds to the exchange's cell sums ([`ExactCells::of_items`]).
-const PARTICLES_PER_THREAD: usize = 4096;
-
 /// Cells per parallel task of [`CellGas::of`].
 const CELL_CHUNK: usize = 512;
 
@@ -281,23 +289,20 @@ pub fn append_table<T>(all: &mut Vec<T>, table: Vec<T>) {
 }
 
 /// Add `−F_p / V_cell` of every particle to the explicit force density of its cell, summed
-/// exactly over the particles and the processes of `group` ([`crate::exact_sum`]): the reaction
-/// the gas feels of particle forces other than drag (`f_explicit` of the gas momentum equation).
-/// With weights (trilinear reading) the force is spread over their cells. `None` stands for a
-/// particle another process evaluates.
-pub fn add_explicit_reaction(gas: &mut GasFields, forces: &[Option<(Reading, DVec3)>], group: Option<&dyn ProcessGroup>) {
+/// exactly over the particles and the processes of `group` ([`spread_exactly`]): the reaction the
+/// gas feels of particle forces other than drag (`f_explicit` of the gas momentum equation). Each
+/// term is a particle's centre and its force `F_p`, handed to the cells `interpolation` reads the
+/// gas from there (the trilinear weights spread it); `None` stands for a particle another process
+/// evaluates.
+pub fn add_explicit_reaction(
+    gas: &mut GasFields,
+    interpolation: GasInterpolation,
+    forces: &[ParticleTerm<3>],
+    group: Option<&dyn ProcessGroup>,
+) {
     let volume = gas.grid.cell_volume();
-    let evaluated = forces.iter().flatten();
-    let count = evaluated.clone().map(|(reading, _)| reading.cells() as u64).sum();
-    let largest = largest_magnitude(evaluated.flat_map(|(_, force)| force.to_array()));
-    let point = shared_fixed_point(count, largest, group);
     // Each cell's `Σ F_p`, divided by the cell's volume once.
-    let mut sums = ExactCells::of_items(gas.grid.cell_count(), [point; 3], forces, PARTICLES_PER_THREAD, |sums, particle| {
-        if let Some((reading, force)) = particle {
-            reading.spread(*force, |c, share| sums.add(c, share.to_array()));
-        }
-    });
-    sums.gather(group);
+    let sums = spread_exactly(&gas.grid, interpolation, forces, 0, group);
     for (c, explicit) in gas.exchange.explicit_force.iter_mut().enumerate() {
         *explicit -= DVec3::new(sums.value(c, 0), sums.value(c, 1), sums.value(c, 2)) / volume;
     }
@@ -333,14 +338,11 @@ pub fn compute_drag(
         return;
     };
     let cell_gas = CellGas::of(fields, &settings);
-    // Each particle's cell, drag coefficient and velocity, its share of the exchange (`None` for
-    // a particle another process evaluates).
-    let mut shares: Vec<Option<(Reading, f64, DVec3)>> = Vec::new();
-    let mut start = 0;
-    for (poses, velocities, shapes, mut hydro, mut state) in particles.contiguous_iter_mut().expect("particle components are table-stored")
-    {
-        let len = poses.len();
-        let chunk: Vec<Option<(Reading, f64, DVec3)>> = (
+    // Each particle's term of the exchange, `K_p` and `K_p v_p` at its centre.
+    let mut terms: Vec<ParticleTerm<4>> = Vec::new();
+    let tables = particles.contiguous_iter_mut().expect("particle components are table-stored");
+    for (start, (poses, velocities, shapes, mut hydro, mut state)) in with_first_rows(tables, |(poses, ..)| poses.len()) {
+        let chunk: Vec<ParticleTerm<4>> = (
             poses,
             velocities,
             shapes,
@@ -373,34 +375,19 @@ pub fn compute_drag(
                     lift: DVec3::ZERO,
                     torque: DVec3::ZERO,
                 };
-                Some((reading, d.coefficient, velocity.linear))
+                let [x, y, z] = (d.coefficient * velocity.linear).to_array();
+                Some((pose.position, [d.coefficient, x, y, z]))
             })
             .collect();
-        append_table(&mut shares, chunk);
-        start += len;
+        append_table(&mut terms, chunk);
     }
     let gas = gas.as_mut();
     let cells = gas.grid.cell_count();
     let mut exchange = MomentumExchange::zero(cells);
     if coupling.mode == CouplingMode::TwoWay {
         let volume = gas.grid.cell_volume();
-        let group = coupled.group();
         // Each cell's `Σ K_p` and `Σ K_p v_p`, divided by the cell's volume once.
-        let (count, largest) = shares.iter().flatten().fold((0, [0.0; 2]), |(n, [k_max, m_max]), (reading, k, v)| {
-            let m = largest_magnitude((*k * *v).to_array());
-            (n + reading.cells() as u64, [largest_magnitude([*k, k_max]), m.max(m_max)])
-        });
-        let [coefficient, momentum] = largest.map(|largest| shared_fixed_point(count, largest, group));
-        let points: [FixedPoint; 4] = [coefficient, momentum, momentum, momentum];
-        let mut sums = ExactCells::of_items(cells, points, &shares, PARTICLES_PER_THREAD, |sums, particle| {
-            if let Some((reading, coefficient, velocity)) = particle {
-                reading.spread(*coefficient, |c, share| {
-                    let [x, y, z] = (share * *velocity).to_array();
-                    sums.add(c, [share, x, y, z]);
-                });
-            }
-        });
-        sums.gather(group);
+        let sums = spread_exactly(&gas.grid, coupling.interpolation, &terms, 1, coupled.group());
         for c in 0..cells {
             exchange.beta[c] = sums.value(c, 0) / volume;
             exchange.beta_velocity[c] = DVec3::new(sums.value(c, 1), sums.value(c, 2), sums.value(c, 3)) / volume;

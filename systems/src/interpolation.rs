@@ -41,6 +41,15 @@ impl GasInterpolation {
             },
         }
     }
+
+    /// Number of cells a reading of this method hands a value to ([`Reading::cells`]): 1 for
+    /// the centre cell, 8 for trilinear weights.
+    pub fn cells_per_reading(self) -> usize {
+        match self {
+            Self::CentreCell => 1,
+            Self::Trilinear => 8,
+        }
+    }
 }
 
 /// Where a particle reads the gas and sends its reaction: the cell holding its centre, and with

@@ -19,6 +19,7 @@ mod drag;
 pub mod drag_closure;
 pub mod elliptic;
 pub mod exact_sum;
+pub mod exchange_sums;
 mod face_stencil;
 pub mod face_void_fractions;
 pub mod fitted_range;

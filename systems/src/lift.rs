@@ -14,8 +14,8 @@ use crate::fitted_range::{FittedRange, SANJEEVI_RANGE, ZASTAWNY_RANGE};
 use crate::force_model::{ClosureColumn, ForceModel, Refusal, finite_coefficients};
 use crate::gas_fields::GasFields;
 use crate::gas_settings::GasSettings;
-use crate::hydrodynamics::{CoupledParticles, Coupling, CouplingMode, SlipState, add_explicit_reaction, append_table};
-use crate::interpolation::Reading;
+use crate::exchange_sums::ParticleTerm;
+use crate::hydrodynamics::{CoupledParticles, Coupling, CouplingMode, SlipState, add_explicit_reaction, append_table, with_first_rows};
 use crate::lift_torque_closure::{OrientationFit, SanjeeviLift, ZastawnyLift, lift_force};
 use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::schedule::{Phase, StepBuilder};
@@ -125,12 +125,10 @@ pub fn compute_lift(
     mut gas: ResMut<GasFields>,
 ) {
     let density = settings.density;
-    let grid = gas.grid;
-    let mut per_particle: Vec<Option<(Reading, DVec3)>> = Vec::new();
-    let mut start = 0;
-    for (poses, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
-        let len = poses.len();
-        let chunk: Vec<Option<(Reading, DVec3)>> = (poses, states, hydro.bypass_change_detection())
+    let mut per_particle: Vec<ParticleTerm<3>> = Vec::new();
+    let tables = particles.contiguous_iter_mut().expect("particle components are table-stored");
+    for (start, (poses, states, mut hydro)) in with_first_rows(tables, |(poses, ..)| poses.len()) {
+        let chunk: Vec<ParticleTerm<3>> = (poses, states, hydro.bypass_change_detection())
             .into_par_iter()
             .enumerate()
             .with_min_len(PARTICLE_CHUNK)
@@ -141,13 +139,12 @@ pub fn compute_lift(
                 let force = model.force_in(density, pose.axis(), state);
                 hydro.lift += force;
                 // The reaction goes where the drag read the gas, with its weights.
-                Some((coupling.interpolation.reading(&grid, pose.position), force))
+                Some((pose.position, force.to_array()))
             })
             .collect();
         append_table(&mut per_particle, chunk);
-        start += len;
     }
     if coupling.mode == CouplingMode::TwoWay {
-        add_explicit_reaction(gas.as_mut(), &per_particle, coupled.group());
+        add_explicit_reaction(gas.as_mut(), coupling.interpolation, &per_particle, coupled.group());
     }
 }

@@ -26,8 +26,8 @@ use crate::fitted_range::FittedRange;
 use crate::force_model::{ForceModel, Refusal};
 use crate::gas_fields::GasFields;
 use crate::gas_settings::GasSettings;
-use crate::hydrodynamics::{CoupledParticles, Coupling, CouplingMode, SlipState, add_explicit_reaction, append_table};
-use crate::interpolation::Reading;
+use crate::exchange_sums::ParticleTerm;
+use crate::hydrodynamics::{CoupledParticles, Coupling, CouplingMode, SlipState, add_explicit_reaction, append_table, with_first_rows};
 use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::rotational_torque::relative_rotation;
 use crate::schedule::{Phase, StepBuilder};
@@ -127,11 +127,10 @@ pub fn compute_magnus_lift(
 ) {
     let properties = settings.properties();
     let fields = &*gas;
-    let mut per_particle: Vec<Option<(Reading, DVec3)>> = Vec::new();
-    let mut start = 0;
-    for (poses, velocities, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
-        let len = poses.len();
-        let chunk: Vec<Option<(Reading, DVec3)>> = (poses, velocities, states, hydro.bypass_change_detection())
+    let mut per_particle: Vec<ParticleTerm<3>> = Vec::new();
+    let tables = particles.contiguous_iter_mut().expect("particle components are table-stored");
+    for (start, (poses, velocities, states, mut hydro)) in with_first_rows(tables, |(poses, ..)| poses.len()) {
+        let chunk: Vec<ParticleTerm<3>> = (poses, velocities, states, hydro.bypass_change_detection())
             .into_par_iter()
             .enumerate()
             .with_min_len(PARTICLE_CHUNK)
@@ -142,14 +141,13 @@ pub fn compute_magnus_lift(
                 let rotation = relative_rotation(velocity.angular, fields.cell_vorticity(state.gas.cell));
                 let force = model.force(&properties, state.diameter, state.gas.slip, rotation);
                 hydro.lift += force;
-                Some((coupling.interpolation.reading(&fields.grid, pose.position), force))
+                Some((pose.position, force.to_array()))
             })
             .collect();
         append_table(&mut per_particle, chunk);
-        start += len;
     }
     if coupling.mode == CouplingMode::TwoWay {
-        add_explicit_reaction(gas.as_mut(), &per_particle, coupled.group());
+        add_explicit_reaction(gas.as_mut(), coupling.interpolation, &per_particle, coupled.group());
     }
 }
 

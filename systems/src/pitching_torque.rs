@@ -12,7 +12,7 @@ use crate::drag_closure::{GasProperties, ReynoldsConvention};
 use crate::fitted_range::{FittedRange, SANJEEVI_RANGE, ZASTAWNY_RANGE};
 use crate::force_model::{ClosureColumn, ForceModel, Refusal, finite_coefficients};
 use crate::gas_settings::GasSettings;
-use crate::hydrodynamics::{CoupledParticles, SlipState};
+use crate::hydrodynamics::{CoupledParticles, SlipState, with_first_rows};
 use crate::lift_torque_closure::{OrientationFit, SanjeeviTorque, ZastawnyTorque, pitching_torque};
 use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::schedule::{Phase, StepBuilder};
@@ -112,15 +112,13 @@ pub fn compute_pitching_torque(
     model: Res<TorqueModel>,
 ) {
     let density = settings.density;
-    let mut start = 0;
-    for (poses, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
-        let len = poses.len();
+    let tables = particles.contiguous_iter_mut().expect("particle components are table-stored");
+    for (start, (poses, states, mut hydro)) in with_first_rows(tables, |(poses, ..)| poses.len()) {
         (poses, states, hydro.bypass_change_detection())
             .into_par_iter()
             .enumerate()
             .with_min_len(PARTICLE_CHUNK)
             .filter(|&(r, _)| coupled.couples(start + r))
             .for_each(|(_, (pose, state, hydro))| hydro.torque += model.torque_in(density, pose.axis(), state));
-        start += len;
     }
 }

@@ -16,7 +16,7 @@ use crate::drag_closure::GasProperties;
 use crate::force_model::{ForceModel, Refusal, finite_coefficients};
 use crate::gas_fields::GasFields;
 use crate::gas_settings::GasSettings;
-use crate::hydrodynamics::{CoupledParticles, SlipState};
+use crate::hydrodynamics::{CoupledParticles, SlipState, with_first_rows};
 use crate::lift_torque_closure::coefficient_list;
 use crate::particle_arrays::PARTICLE_CHUNK;
 use crate::schedule::{Phase, StepBuilder};
@@ -128,9 +128,8 @@ pub fn compute_rotational_torque(
 ) {
     let properties = settings.properties();
     let fields = &*gas;
-    let mut start = 0;
-    for (velocities, shapes, states, mut hydro) in particles.contiguous_iter_mut().expect("particle components are table-stored") {
-        let len = velocities.len();
+    let tables = particles.contiguous_iter_mut().expect("particle components are table-stored");
+    for (start, (velocities, shapes, states, mut hydro)) in with_first_rows(tables, |(velocities, ..)| velocities.len()) {
         (velocities, shapes, states, hydro.bypass_change_detection())
             .into_par_iter()
             .enumerate()
@@ -140,7 +139,6 @@ pub fn compute_rotational_torque(
                 let rotation = relative_rotation(velocity.angular, fields.cell_vorticity(state.gas.cell));
                 hydro.torque += model.torque(shape, &properties, rotation);
             });
-        start += len;
     }
 }
 

@@ -126,16 +126,27 @@ fn step(grid: &FluidGrid, coords: [usize; 3], axis: usize, upwards: bool, distan
     }
 }
 
+/// What every cell's k–ε update reads besides the gas and the settings, worked out once per step.
+struct StepInputs<'a> {
+    /// k, ε and μ_t at the old time.
+    old: &'a TurbulenceFields,
+    /// The cell-centre gas velocities.
+    centre: &'a [DVec3],
+    /// The void fraction on the faces.
+    face_eps: &'a FaceVoidFractions,
+    /// `k_in` and `ε_in`, carried in by the inflow ([`KEpsilonSettings::inflow_k`],
+    /// [`KEpsilonSettings::inflow_epsilon`]).
+    inflow: (f64, f64),
+}
+
 /// New k and ε of one cell.
-fn advance_cell(
-    gas: &GasFields,
-    old: &TurbulenceFields,
-    settings: &GasSettings,
-    model: &KEpsilonSettings,
-    centre: &[DVec3],
-    face_eps: &FaceVoidFractions,
-    cell: usize,
-) -> (f64, f64) {
+fn advance_cell(gas: &GasFields, settings: &GasSettings, model: &KEpsilonSettings, inputs: &StepInputs, cell: usize) -> (f64, f64) {
+    let StepInputs {
+        old,
+        centre,
+        face_eps,
+        inflow: (k_in, e_in),
+    } = *inputs;
     let g = &gas.grid;
     let h = g.spacing;
     let c = &model.constants;
@@ -143,10 +154,6 @@ fn advance_cell(
     let coords = g.coords(cell);
     let voidage = gas.void_fraction[cell];
     let (k_p, e_p, mut_p) = (old.k[cell], old.epsilon[cell], old.eddy_viscosity[cell]);
-    let (k_in, e_in) = (
-        model.inflow_k(settings.inflow_velocity),
-        model.inflow_epsilon(settings.inflow_velocity),
-    );
 
     // Transport, Σ_f (max(−F_f, 0) + D_f)(φ_N − φ_P) over the six faces.
     let (mut transport_k, mut transport_e) = (0.0, 0.0);
@@ -265,9 +272,18 @@ pub fn advance_turbulence(gas: &mut GasFields, settings: &GasSettings, model: &K
     let fields = &*gas;
     let centre: Vec<DVec3> = (0..cells).into_par_iter().map(|c| fields.cell_velocity(c)).collect();
     let face_eps = FaceVoidFractions::of(fields);
+    let inputs = StepInputs {
+        old: &old,
+        centre: &centre,
+        face_eps: &face_eps,
+        inflow: (
+            model.inflow_k(settings.inflow_velocity),
+            model.inflow_epsilon(settings.inflow_velocity),
+        ),
+    };
     let (k, epsilon): (Vec<f64>, Vec<f64>) = (0..cells)
         .into_par_iter()
-        .map(|cell| advance_cell(fields, &old, settings, model, &centre, &face_eps, cell))
+        .map(|cell| advance_cell(fields, settings, model, &inputs, cell))
         .unzip();
     let mut new = TurbulenceFields {
         k,

@@ -4,12 +4,12 @@
 use crate::fluid_grid::FluidGrid;
 use crate::gas_settings::GasSettings;
 use crate::k_epsilon::{KEpsilonConstants, KEpsilonSettings};
-use crate::wall_function::WallCell;
+use crate::wall_function::{WallCell, friction_velocity};
 use glam::DVec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// The turbulence state per gas cell, carried by [`GasFields::turbulence`] (the momentum
+/// The turbulence state per gas cell, carried by [`GasFields::turbulence`](crate::gas_fields::GasFields::turbulence) (the momentum
 /// predictor reads the viscosities from there; `None` is the laminar gas).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TurbulenceFields {
@@ -60,7 +60,8 @@ impl TurbulenceFields {
             .k
             .par_iter()
             .map(|&k| {
-                let wall = |axis: usize| WallCell::new(constants, k, 0.5 * h[axis], rho, mu).viscosity;
+                let u_star = friction_velocity(constants, k);
+                let wall = |axis: usize| WallCell::with_friction_velocity(constants, u_star, 0.5 * h[axis], rho, mu).viscosity;
                 DVec3::new(wall(0), wall(1), wall(2))
             })
             .collect();

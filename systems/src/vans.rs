@@ -17,10 +17,10 @@
 //! without the void fraction's rate: `∇·(ε uⁿ⁺¹) = 0`.
 //!
 //! Convection is first-order upwind or van Leer's bounded second-order scheme
-//! ([`crate::convection`], [`GasSettings::convection`]), diffusion central. The advective form of
+//! ([`crate::convection`], [`GasNumerics::convection`](crate::gas_settings::GasNumerics::convection)), diffusion central. The advective form of
 //! the convection is Eq. 7's conservative `∇·(ε ρ u u)` less `u` times continuity, which CFDEM's
 //! solvers subtract too; the two agree to discretisation error (tested below). With
-//! [`GasSettings::convection_form`] `Conservative` the predictor takes Eq. 7's own form instead
+//! [`GasNumerics::convection_form`](crate::gas_settings::GasNumerics::convection_form) `Conservative` the predictor takes Eq. 7's own form instead
 //! ([`crate::conservative_convection`]), whose fluxes only move momentum. Boundaries: the
 //! bottom face imposes the superficial inflow `ε w = V_f` with no tangential velocity; the top face
 //! holds `p = 0` with zero-gradient velocity; the side walls are no-slip.

@@ -217,7 +217,7 @@ impl SatellitePoints {
     /// for cells larger than the rod) the points are skipped and all of `V` goes there, which is
     /// what the points would give. Cost: a bounding-box test, plus for a particle that crosses a
     /// face one coordinate and one comparison per point and crossed plane (6 flops each), then a
-    /// few bit operations per 64 points ([`Self::count_by_planes`]); `benches/void_fraction.rs`
+    /// few bit operations per 64 points (`count_by_planes`); `benches/void_fraction.rs`
     /// measures about 0.25 µs per particle on one thread at `n = 100` (2026-12-23, a 2-core
     /// AMD EPYC VM), where 83 % of randomly placed paper rods cross a face of the paper's 15 mm
     /// cells.

@@ -19,6 +19,11 @@
 
 use crate::k_epsilon::KEpsilonConstants;
 
+/// The friction velocity `u* = C_μ^¼ k^½` (m/s) of a cell with turbulent kinetic energy `k`.
+pub fn friction_velocity(constants: &KEpsilonConstants, k: f64) -> f64 {
+    constants.c_mu.powf(0.25) * k.sqrt()
+}
+
 /// The log law at one near-wall cell centre.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WallCell {
@@ -36,7 +41,18 @@ impl WallCell {
     /// The log law at a cell centre a distance `distance` from the wall, with turbulent kinetic
     /// energy `k` (m²/s²), in a gas of density `density` and viscosity `viscosity`.
     pub fn new(constants: &KEpsilonConstants, k: f64, distance: f64, density: f64, viscosity: f64) -> Self {
-        let friction_velocity = constants.c_mu.powf(0.25) * k.sqrt();
+        Self::with_friction_velocity(constants, friction_velocity(constants, k), distance, density, viscosity)
+    }
+
+    /// [`Self::new`] from the friction velocity `u* = C_μ^¼ k^½` ([`friction_velocity`]), for a
+    /// cell whose three walls share it.
+    pub fn with_friction_velocity(
+        constants: &KEpsilonConstants,
+        friction_velocity: f64,
+        distance: f64,
+        density: f64,
+        viscosity: f64,
+    ) -> Self {
         let y_star = density * friction_velocity * distance / viscosity;
         let wall_viscosity = if y_star > constants.y_star_laminar {
             viscosity * y_star * constants.kappa / (constants.log_law_e * y_star).ln()
