@@ -382,6 +382,25 @@ fn held(arrays: &ParticleArrays, row: usize) -> Option<usize> {
     (k != ABSENT && arrays.owns(k as usize)).then_some(k as usize)
 }
 
+/// How many particles ahead the coupling's copies between the arrays and the components ask for
+/// the memory they will read ([`prefetch`]): the arrays are in the neighbour search's order and
+/// the components in the query's, so each particle's read lands on cache lines of its own.
+const PREFETCH_AHEAD: usize = 16;
+
+/// Ask the processor to bring `item`'s cache line in (x86-64 only; a hint that changes no value).
+#[inline(always)]
+fn prefetch<T>(item: Option<&T>) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(item) = item {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: SSE is part of every x86-64 processor, and a prefetch reads no memory the
+        // program sees and cannot fault.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((item as *const T).cast()) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = item;
+}
+
 /// Copy pose and velocity from the arrays into the components (coupling steps, before the gas
 /// systems read them).
 pub fn publish_motion(mut particles: Query<(&mut Pose, &mut Velocity)>, arrays: Res<ParticleArrays>) {
@@ -393,6 +412,11 @@ pub fn publish_motion(mut particles: Query<(&mut Pose, &mut Velocity)>, arrays: 
             .enumerate()
             .with_min_len(PARTICLE_CHUNK)
             .for_each(|(r, (pose, velocity))| {
+                if let Some(ahead) = held(&arrays, start + r + PREFETCH_AHEAD) {
+                    prefetch(arrays.geometry.get(ahead));
+                    prefetch(arrays.motion.get(ahead));
+                    prefetch(arrays.rotation.get(ahead));
+                }
                 if let Some(k) = held(&arrays, start + r) {
                     (*pose, *velocity) = pose_and_velocity(&arrays, k);
                 }
@@ -407,10 +431,16 @@ pub fn collect_hydrodynamic_forces(particles: Query<&HydroForce>, mut arrays: Re
     let arrays = arrays.as_mut();
     let chunks: Vec<&[HydroForce]> = particles.contiguous_iter().expect("hydrodynamic forces are table-stored").collect();
     let starts = chunk_starts(chunks.iter().map(|c| c.len()));
-    (&mut arrays.load, &arrays.order)
+    let order = &arrays.order;
+    (&mut arrays.load, order)
         .into_par_iter()
+        .enumerate()
         .with_min_len(PARTICLE_CHUNK)
-        .for_each(|(load, &row)| {
+        .for_each(|(k, (load, &row))| {
+            if let Some(&ahead) = order.get(k + PREFETCH_AHEAD) {
+                let (c, r) = locate(&starts, ahead);
+                prefetch(chunks[c].get(r));
+            }
             let (c, r) = locate(&starts, row);
             let hydro = &chunks[c][r];
             load.hydro_force = hydro.total_force();
