@@ -24,6 +24,8 @@ pub struct BenchReport {
     pub threads: usize,
     /// Processes the bed is split over (1 unless an MPI job's).
     pub processes: usize,
+    /// The gas grid's cells along x, y and z, or `None` without gas.
+    pub gas_cells: Option<[usize; 3]>,
     /// Share of the wall time the first process spent communicating (exchanging ghosts and
     /// migrants, gathering the published state, agreeing on rebuilds), waiting for the others
     /// included; `None` on one process.
@@ -99,6 +101,9 @@ impl BenchReport {
         let mut s = String::new();
         let _ = writeln!(s, "particles            {}", self.particles);
         let _ = writeln!(s, "threads              {}", self.threads);
+        if let Some([nx, ny, nz]) = self.gas_cells {
+            let _ = writeln!(s, "gas cells            {nx} × {ny} × {nz} ({})", nx * ny * nz);
+        }
         if let Some(share) = self.communication_share {
             let _ = writeln!(
                 s,
@@ -209,7 +214,9 @@ pub fn peak_memory() -> Option<u64> {
 
 /// Widen the box `copies` times along x and fill it with side-by-side copies of the initial
 /// checkpoint's bed (contact histories included, except with the inner x faces that are no longer
-/// walls): a bed `copies` times larger in the same state, to measure how the cost scales.
+/// walls): a bed `copies` times larger in the same state, to measure how the cost scales. The gas
+/// grid widens with the box, `copies` times its cells along x at the same spacing (its k–ε inflow
+/// length scale stays the one bed's).
 pub fn tile_along_x(plan: &mut RunPlan, copies: usize) -> Result<()> {
     let Some(checkpoint) = plan.checkpoint.as_mut() else {
         anyhow::bail!("--tile-x needs a scenario that starts from a checkpoint");
@@ -242,6 +249,9 @@ pub fn tile_along_x(plan: &mut RunPlan, copies: usize) -> Result<()> {
     }
     plan.domain.max.x = plan.domain.min.x + copies as f64 * width;
     plan.scenario.domain.size.x *= copies as f64;
+    if let Some(gas) = plan.gas.as_mut() {
+        gas.grid.dims[0] *= copies;
+    }
     Ok(())
 }
 
@@ -308,6 +318,7 @@ pub fn bench(plan: RunPlan, threads: usize, warmup: u64, steps: u64, repeats: us
         particles,
         threads,
         processes: sim.resource::<DecomposedBed>().map_or(1, |bed| bed.group().size()),
+        gas_cells: sim.plan.gas.as_ref().map(|gas| gas.grid.dims),
         communication_share: decomposed.then_some(communication / stepping),
         throughputs,
         phase_share: seconds.map(|s| s / total),
