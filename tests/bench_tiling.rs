@@ -3,7 +3,10 @@
 //! size, so that the gas work grows with the bed and every rod lies over a cell of the grid.
 //! Checked through the command line on a bed of 40 rods, as a user runs it.
 
-use std::process::Command;
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::spheroflow;
 
 const BED: &str = r#"
 Scenario(
@@ -20,18 +23,6 @@ Scenario(
     gas: Some(GasSpec(cell_size: 0.015, inflow_velocity: 0.5)),
 )
 "#;
-
-fn spheroflow(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_spheroflow"))
-        .args(args)
-        .output()
-        .expect("spheroflow starts");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// The report's line of a quantity, e.g. `gas cells`.
 fn line<'a>(report: &'a str, name: &str) -> &'a str {

@@ -2,10 +2,13 @@
 //! ParaView collection, and a checkpoint that a second run starts from with the same state.
 //! Checked on a short run of 40 rods through the command line, as a user runs it.
 
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::spheroflow;
 use spheroflow::output::vtk_read::VtkFile;
 use spheroflow::run::checkpoint::Checkpoint;
 use std::path::Path;
-use std::process::Command;
 
 const SCENARIO: &str = r#"
 Scenario(
@@ -22,18 +25,6 @@ Scenario(
     output: OutputSpec(vtk_interval: Some(0.005), log_interval: 0.001),
 )
 "#;
-
-fn spheroflow(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_spheroflow"))
-        .args(args)
-        .output()
-        .expect("spheroflow starts");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 /// Values in the `DataArray` named `name` of a VTK XML file.
 fn data_array(vtp: &VtkFile, name: &str) -> Vec<f64> {
