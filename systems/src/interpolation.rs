@@ -42,8 +42,8 @@ impl GasInterpolation {
         }
     }
 
-    /// Number of cells a reading of this method hands a value to ([`Reading::cells`]): 1 for
-    /// the centre cell, 8 for trilinear weights.
+    /// Number of cells a reading of this method hands a value to ([`Reading::spread`]): 1 for
+    /// the centre cell, the 8 of [`CellWeights`] for trilinear weights.
     pub fn cells_per_reading(self) -> usize {
         match self {
             Self::CentreCell => 1,
@@ -69,15 +69,6 @@ impl Reading {
         match &self.weights {
             None => f(self.cell),
             Some(w) => w.blend(f),
-        }
-    }
-
-    /// Number of cells [`Self::spread`] hands a value to: 1, or 8 with weights.
-    #[inline]
-    pub fn cells(&self) -> usize {
-        match &self.weights {
-            None => 1,
-            Some(w) => w.cells.len(),
         }
     }
 
