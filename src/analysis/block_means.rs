@@ -176,7 +176,7 @@ mod tests {
     fn blocks_that_drift_together_are_marked() {
         let summary = |k: usize| RunSummary {
             samples: 10,
-            mean_bed_height: if k % 2 == 0 { 1.0 } else { -1.0 },
+            mean_bed_height: if k.is_multiple_of(2) { 1.0 } else { -1.0 },
             mean_pressure_drop: 1000.0 + k as f64,
             mid_bed_speed: if k < 8 { 1.0 } else { -1.0 },
             fraction_along: 0.2,
