@@ -30,6 +30,7 @@ pub fn run(
         Some(path) => resume_point(&plan, path)?,
         None => (out.unwrap_or_else(|| default_output(scenario)), Start::Fresh),
     };
+    let group = processes.0.clone();
     if !processes.writes_outputs() {
         let scratch = std::env::temp_dir().join(format!("spheroflow-process-{}-{}", processes.rank(), std::process::id()));
         let options = RunOptions {
@@ -45,7 +46,8 @@ pub fn run(
         return result.map(|_| ()).map_err(|e| {
             if let Some(stop) = e.downcast_ref::<RunStopped>() {
                 RunStopped::WithTheFirstProcess { code: stop.exit_code() }.into()
-            } else if matches!(e.downcast_ref::<SetupError>(), Some(SetupError::Decomposition(_))) {
+            } else if refused_split(&e) {
+                reported_by_the_first(group.as_deref());
                 RunStopped::WithTheFirstProcess { code: 1 }.into()
             } else {
                 e
@@ -63,7 +65,14 @@ pub fn run(
         stop: Some(watch_signals()?),
         processes,
     };
-    let summary = run_with(plan, &out, &options, start)?;
+    let summary = match run_with(plan, &out, &options, start) {
+        Err(e) if refused_split(&e) => {
+            eprintln!("error: {e:#}");
+            reported_by_the_first(group.as_deref());
+            return Err(RunStopped::WithTheFirstProcess { code: 1 }.into());
+        }
+        result => result?,
+    };
     println!(
         "ran {} steps to t = {:.6} s in {:.1} s ({:.3e} particle-steps/s){}; output in {}",
         summary.steps,
@@ -75,4 +84,19 @@ pub fn run(
     );
     println!("final state hash {:016x}", summary.state_hash);
     Ok(())
+}
+
+/// Whether `e` is the refusal of a bed too thin for the processes, which every process of an MPI
+/// job comes to at set-up, before any exchange.
+fn refused_split(e: &anyhow::Error) -> bool {
+    matches!(e.downcast_ref::<SetupError>(), Some(SetupError::Decomposition(_)))
+}
+
+/// The processes of `group` meet once the first has written its report of a refusal, so that
+/// none ends before the report is out: mpirun ends the whole job as soon as one process fails,
+/// and it could otherwise end the first before it had said why.
+fn reported_by_the_first(group: Option<&dyn spheroflow_systems::process_group::ProcessGroup>) {
+    if let Some(group) = group {
+        group.any(false);
+    }
 }
