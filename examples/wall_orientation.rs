@@ -10,13 +10,21 @@
 //! flow) and in the bins at 0 (`|u_z| < 0.05`, across it), the largest bin and the shares with
 //! `|u_z| > 0.9` and `< 0.1`.
 //!
+//! With `--block S` it also judges finding 10 against the scatter: the window `[T0, T1)` is cut
+//! into blocks of `S` seconds, and for each group the difference `f_p(end bin) − f_p(bin at 0)`
+//! of every block is given, with their mean and its standard error `s/√n`
+//! ([`block_means::mean_and_error`]) and the lag-1 correlation of the blocks' values
+//! ([`block_means::lag_one_correlation`]; above `2/√n` the blocks are not independent and the
+//! error is too small). A mean below zero by more than twice its error is a peak across the flow.
+//!
 //! ```sh
-//! cargo run --release --example wall_orientation -- RUN_DIR [--from T0] [--near D] [--csv FILE]
+//! cargo run --release --example wall_orientation -- RUN_DIR [--from T0] [--to T1] [--near D] [--block S] [--csv FILE]
 //! ```
 //!
 //! With `--csv` it writes `bin,u_z_low,u_z_high,f_p_near_walls,f_p_interior`.
 
 use anyhow::{Context, Result, bail};
+use spheroflow::analysis::block_means;
 use spheroflow::analysis::orientation::{BINS, OrientationDistribution};
 use spheroflow::input::parse::read_scenario;
 use spheroflow::input::scenario::ShapeSpec;
@@ -60,6 +68,32 @@ impl Split {
     }
 }
 
+/// `f_p` in the end bin (`|u_z| ≥ 0.95`, along the flow) less `f_p` in the bin at 0
+/// (`|u_z| < 0.05`, across it): positive where the rods stand along the flow.
+fn along_less_across(group: &OrientationDistribution) -> f64 {
+    let f = group.density();
+    f[BINS - 1] - f[BINS / 2]
+}
+
+/// One group's line about its blocks' `along_less_across`: each block's value, their mean and
+/// standard error, and their lag-1 correlation against Bartlett's `2/√n`.
+fn describe_blocks(name: &str, values: &[f64]) -> String {
+    let (mean, error) = block_means::mean_and_error(values);
+    let correlation = block_means::lag_one_correlation(values);
+    let bound = 2.0 / (values.len() as f64).sqrt();
+    let each: Vec<String> = values.iter().map(|v| format!("{v:+.2}")).collect();
+    format!(
+        "{name}: f_p(|u_z| >= 0.95) - f_p(|u_z| < 0.05) = {mean:+.3} ± {error:.3} over {} blocks ({}); lag-1 correlation {correlation:+.2}{}",
+        values.len(),
+        each.join(", "),
+        if correlation.abs() > bound {
+            format!(" (above 2/sqrt(n) = {bound:.2})")
+        } else {
+            String::new()
+        }
+    )
+}
+
 /// One group's line: its share, the end bin, the bins at 0, the largest bin and the two shares.
 fn describe(name: &str, group: &OrientationDistribution, all: u64) -> String {
     let f = group.density();
@@ -80,7 +114,9 @@ fn describe(name: &str, group: &OrientationDistribution, all: u64) -> String {
 struct Options {
     run: PathBuf,
     from: f64,
+    to: f64,
     near: Option<f64>,
+    block: Option<f64>,
     csv: Option<PathBuf>,
 }
 
@@ -89,13 +125,17 @@ fn options() -> Result<Options> {
     let mut options = Options {
         run: PathBuf::new(),
         from: f64::NEG_INFINITY,
+        to: f64::INFINITY,
         near: None,
+        block: None,
         csv: None,
     };
     while let Some(arg) = args.next() {
         let mut value = |name: &str| args.next().with_context(|| format!("{name} needs a value"));
         match arg.as_str() {
             "--from" => options.from = value("--from")?.parse().context("--from: a time in seconds")?,
+            "--to" => options.to = value("--to")?.parse().context("--to: a time in seconds")?,
+            "--block" => options.block = Some(value("--block")?.parse().context("--block: a time in seconds")?),
             "--near" => options.near = Some(value("--near")?.parse().context("--near: a length in metres")?),
             "--csv" => options.csv = Some(value("--csv")?.into()),
             _ if options.run.as_os_str().is_empty() => options.run = arg.into(),
@@ -103,7 +143,15 @@ fn options() -> Result<Options> {
         }
     }
     if options.run.as_os_str().is_empty() {
-        bail!("usage: wall_orientation RUN_DIR [--from T0] [--near D] [--csv FILE]");
+        bail!("usage: wall_orientation RUN_DIR [--from T0] [--to T1] [--near D] [--block S] [--csv FILE]");
+    }
+    if let Some(block) = options.block
+        && !(block > 0.0 && block.is_finite())
+    {
+        bail!("--block {block}: must be a positive time in seconds");
+    }
+    if options.to <= options.from {
+        bail!("--to {} must be later than --from {}", options.to, options.from);
     }
     Ok(options)
 }
@@ -122,12 +170,22 @@ fn main() -> Result<()> {
     let (width, depth) = (scenario.domain.size.x, scenario.domain.size.y);
     let reader = SampleReader::open(&options.run.join("samples.bin"))?;
     let mut split = Split::new();
+    let mut blocks: Vec<Split> = Vec::new();
     let mut samples = 0;
+    let mut start = options.from;
     for sample in reader.samples(0..reader.times().len())? {
         let sample = sample?;
-        if sample.time >= options.from {
+        if sample.time >= options.from && sample.time < options.to {
             split.add(&sample, width, depth, reach);
             samples += 1;
+            if let Some(block) = options.block {
+                if start == f64::NEG_INFINITY {
+                    start = sample.time;
+                }
+                let k = ((sample.time - start) / block).floor() as usize;
+                blocks.resize_with(blocks.len().max(k + 1), Split::new);
+                blocks[k].add(&sample, width, depth, reach);
+            }
         }
     }
     let all = split.near.particles() + split.interior.particles();
@@ -135,11 +193,22 @@ fn main() -> Result<()> {
         bail!("no particle-samples from t = {} s", options.from);
     }
     println!(
-        "{samples} samples from t = {} s; near a wall: centre closer than {reach} m to a side wall or the floor",
-        options.from
+        "{samples} samples from t = {} s to {} s; near a wall: centre closer than {reach} m to a side wall or the floor",
+        options.from, options.to
     );
     println!("{}", describe("near a wall", &split.near, all));
     println!("{}", describe("interior", &split.interior, all));
+    if let Some(block) = options.block {
+        let filled: Vec<&Split> = blocks
+            .iter()
+            .filter(|b| b.near.particles() > 0 && b.interior.particles() > 0)
+            .collect();
+        println!("blocks of {block} s from t = {start} s:");
+        let near: Vec<f64> = filled.iter().map(|b| along_less_across(&b.near)).collect();
+        let interior: Vec<f64> = filled.iter().map(|b| along_less_across(&b.interior)).collect();
+        println!("{}", describe_blocks("near a wall", &near));
+        println!("{}", describe_blocks("interior", &interior));
+    }
     if let Some(file) = options.csv {
         let (near, interior) = (split.near.density(), split.interior.density());
         let mut text = String::from("bin,u_z_low,u_z_high,f_p_near_walls,f_p_interior\n");
@@ -175,7 +244,8 @@ mod tests {
     /// the floor, and two horizontal ones lie in the middle: with a reach of 6 mm the first two
     /// are near a wall (distances 2 and 3 mm), the others are not (22.5 mm from y = 0 and
     /// 0.1 m up). So all of the near group's density is in the end bins (each rod half in each:
-    /// 0.5 / 0.05 = 10) and all of the interior's in the two bins at 0.
+    /// 0.5 / 0.05 = 10) and all of the interior's in the two bins at 0, and the end bin less the
+    /// bin at 0 is +10 near the walls and −10 in the interior.
     #[test]
     fn rods_are_split_by_their_distance_to_the_walls() {
         let sample = Sample {
@@ -198,5 +268,7 @@ mod tests {
         assert_eq!((interior[BINS / 2 - 1], interior[BINS / 2]), (10.0, 10.0));
         assert_eq!(split.near.fraction_along(), 1.0);
         assert_eq!(split.interior.fraction_across(), 1.0);
+        assert_eq!(along_less_across(&split.near), 10.0);
+        assert_eq!(along_less_across(&split.interior), -10.0);
     }
 }
