@@ -22,6 +22,7 @@
 //! With `--csv` it writes `time_s,side_asymmetry_vz_m_per_s,bed_height_m`, one row per sample.
 
 use anyhow::{Context, Result, bail};
+use clap::Parser;
 use spheroflow::analysis::time_series::{bed_height, dominant_period};
 use spheroflow::input::parse::read_scenario;
 use spheroflow::output::sample::Sample;
@@ -64,34 +65,25 @@ fn reversals(signal: &[(f64, f64)], a: f64) -> Vec<f64> {
     out
 }
 
+/// The command line.
+#[derive(Parser)]
+#[command(about = "The bed's side-to-side circulation from a run's samples (issue 15)")]
 struct Options {
+    /// The run's folder (its scenario.ron and samples.bin).
     run: PathBuf,
-    from: f64,
+    /// Start of the window (s; default: the first sample).
+    #[arg(long, allow_negative_numbers = true)]
+    from: Option<f64>,
+    /// Length of the blocks over which A is averaged (s).
+    #[arg(long, default_value_t = 0.5)]
     block: f64,
+    /// Write `time_s,side_asymmetry_vz_m_per_s,bed_height_m` to this file.
+    #[arg(long)]
     csv: Option<PathBuf>,
 }
 
 fn options() -> Result<Options> {
-    let mut args = std::env::args().skip(1);
-    let mut options = Options {
-        run: PathBuf::new(),
-        from: f64::NEG_INFINITY,
-        block: 0.5,
-        csv: None,
-    };
-    while let Some(arg) = args.next() {
-        let mut value = |name: &str| args.next().with_context(|| format!("{name} needs a value"));
-        match arg.as_str() {
-            "--from" => options.from = value("--from")?.parse().context("--from: a time in seconds")?,
-            "--block" => options.block = value("--block")?.parse().context("--block: a time in seconds")?,
-            "--csv" => options.csv = Some(value("--csv")?.into()),
-            _ if options.run.as_os_str().is_empty() => options.run = arg.into(),
-            _ => bail!("unexpected argument {arg}"),
-        }
-    }
-    if options.run.as_os_str().is_empty() {
-        bail!("usage: side_circulation RUN_DIR [--from T0] [--block S] [--csv FILE]");
-    }
+    let options = Options::parse();
     if !(options.block > 0.0 && options.block.is_finite()) {
         bail!("--block {}: must be a positive time in seconds", options.block);
     }
@@ -100,13 +92,14 @@ fn options() -> Result<Options> {
 
 fn main() -> Result<()> {
     let options = options()?;
+    let from = options.from.unwrap_or(f64::NEG_INFINITY);
     let scenario = read_scenario(&options.run.join("scenario.ron"))?;
     let width = scenario.domain.size.x;
     let reader = SampleReader::open(&options.run.join("samples.bin"))?;
     let mut series = Vec::new();
     for sample in reader.samples(0..reader.times().len())? {
         let sample = sample?;
-        if sample.time < options.from {
+        if sample.time < from {
             continue;
         }
         if let (Some(a), Some(h)) = (side_asymmetry(&sample, width), bed_height(&sample)) {
@@ -117,7 +110,7 @@ fn main() -> Result<()> {
         bail!(
             "{} samples with particles on both sides from t = {} s; at least 4 are needed",
             series.len(),
-            options.from
+            from
         );
     }
     let asymmetry: Vec<(f64, f64)> = series.iter().map(|&(t, a, _)| (t, a)).collect();

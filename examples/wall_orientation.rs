@@ -24,6 +24,7 @@
 //! With `--csv` it writes `bin,u_z_low,u_z_high,f_p_near_walls,f_p_interior`.
 
 use anyhow::{Context, Result, bail};
+use clap::Parser;
 use spheroflow::analysis::block_means;
 use spheroflow::analysis::orientation::{BINS, OrientationDistribution};
 use spheroflow::input::parse::read_scenario;
@@ -111,47 +112,47 @@ fn describe(name: &str, group: &OrientationDistribution, all: u64) -> String {
     )
 }
 
+/// The command line.
+#[derive(Parser)]
+#[command(about = "f_p(u_z) of a run's rods near the walls and in the interior (issue 15, finding 10)")]
 struct Options {
+    /// The run's folder (its scenario.ron and samples.bin).
     run: PathBuf,
-    from: f64,
-    to: f64,
+    /// Start of the window (s; default: the first sample).
+    #[arg(long, allow_negative_numbers = true)]
+    from: Option<f64>,
+    /// End of the window, not included (s; default: after the last sample).
+    #[arg(long, allow_negative_numbers = true)]
+    to: Option<f64>,
+    /// A rod is near a wall when its centre is closer than this to a side wall or the floor (m;
+    /// default: half the rod's length).
+    #[arg(long)]
     near: Option<f64>,
+    /// Also give each group's end bin less its bin at 0 per block of this many seconds.
+    #[arg(long)]
     block: Option<f64>,
+    /// Write `bin,u_z_low,u_z_high,f_p_near_walls,f_p_interior` to this file.
+    #[arg(long)]
     csv: Option<PathBuf>,
 }
 
+impl Options {
+    /// The window `[from, to)` (s).
+    fn window(&self) -> (f64, f64) {
+        (self.from.unwrap_or(f64::NEG_INFINITY), self.to.unwrap_or(f64::INFINITY))
+    }
+}
+
 fn options() -> Result<Options> {
-    let mut args = std::env::args().skip(1);
-    let mut options = Options {
-        run: PathBuf::new(),
-        from: f64::NEG_INFINITY,
-        to: f64::INFINITY,
-        near: None,
-        block: None,
-        csv: None,
-    };
-    while let Some(arg) = args.next() {
-        let mut value = |name: &str| args.next().with_context(|| format!("{name} needs a value"));
-        match arg.as_str() {
-            "--from" => options.from = value("--from")?.parse().context("--from: a time in seconds")?,
-            "--to" => options.to = value("--to")?.parse().context("--to: a time in seconds")?,
-            "--block" => options.block = Some(value("--block")?.parse().context("--block: a time in seconds")?),
-            "--near" => options.near = Some(value("--near")?.parse().context("--near: a length in metres")?),
-            "--csv" => options.csv = Some(value("--csv")?.into()),
-            _ if options.run.as_os_str().is_empty() => options.run = arg.into(),
-            _ => bail!("unexpected argument {arg}"),
-        }
-    }
-    if options.run.as_os_str().is_empty() {
-        bail!("usage: wall_orientation RUN_DIR [--from T0] [--to T1] [--near D] [--block S] [--csv FILE]");
-    }
+    let options = Options::parse();
     if let Some(block) = options.block
         && !(block > 0.0 && block.is_finite())
     {
         bail!("--block {block}: must be a positive time in seconds");
     }
-    if options.to <= options.from {
-        bail!("--to {} must be later than --from {}", options.to, options.from);
+    let (from, to) = options.window();
+    if to <= from {
+        bail!("--to {to} must be later than --from {from}");
     }
     Ok(options)
 }
@@ -172,10 +173,11 @@ fn main() -> Result<()> {
     let mut split = Split::new();
     let mut blocks: Vec<Split> = Vec::new();
     let mut samples = 0;
-    let mut start = options.from;
+    let (from, to) = options.window();
+    let mut start = from;
     for sample in reader.samples(0..reader.times().len())? {
         let sample = sample?;
-        if sample.time >= options.from && sample.time < options.to {
+        if sample.time >= from && sample.time < to {
             split.add(&sample, width, depth, reach);
             samples += 1;
             if let Some(block) = options.block {
@@ -190,11 +192,11 @@ fn main() -> Result<()> {
     }
     let all = split.near.particles() + split.interior.particles();
     if all == 0 {
-        bail!("no particle-samples from t = {} s", options.from);
+        bail!("no particle-samples from t = {from} s");
     }
     println!(
         "{samples} samples from t = {} s to {} s; near a wall: centre closer than {reach} m to a side wall or the floor",
-        options.from, options.to
+        from, to
     );
     println!("{}", describe("near a wall", &split.near, all));
     println!("{}", describe("interior", &split.interior, all));
