@@ -196,10 +196,10 @@ fn main() -> Result<()> {
             split.add(&sample, width, depth, reach);
             samples += 1;
             last = sample.time;
+            if start == f64::NEG_INFINITY {
+                start = sample.time;
+            }
             if let Some(block) = options.block {
-                if start == f64::NEG_INFINITY {
-                    start = sample.time;
-                }
                 let k = block_index(sample.time, start, block, slack);
                 blocks.resize_with(blocks.len().max(k + 1), Split::new);
                 blocks[k].add(&sample, width, depth, reach);
@@ -214,8 +214,7 @@ fn main() -> Result<()> {
         bail!("no particle-samples from t = {from} s");
     }
     println!(
-        "{samples} samples from t = {} s to {} s; near a wall: centre closer than {reach} m to a side wall or the floor",
-        from, to
+        "{samples} samples from t = {start:.3} s to {last:.3} s; near a wall: centre closer than {reach} m to a side wall or the floor"
     );
     println!("{}", describe("near a wall", &split.near, all));
     println!("{}", describe("interior", &split.interior, all));

@@ -32,6 +32,17 @@ def stat(rows, column):
     return mean, math.sqrt(var / n), n
 
 
+def window(data):
+    """The blocks the cases were cut into, as `N blocks of S s, t = T0 to T1`, from the first case
+    that has them (the cases of one study share them)."""
+    rows = next((r for r in data.values() if r), None)
+    if rows is None:
+        return "no case analysed yet"
+    first, last = float(rows[0]["block_start_s"]), float(rows[-1]["block_end_s"])
+    length = float(rows[0]["block_end_s"]) - first
+    return f"{len(rows)} blocks of {length:g} s, t = {first:g} to {last:g} s"
+
+
 def verdict(difference, error):
     if difference > 2 * error:
         return "holds"
@@ -110,7 +121,7 @@ def main(study, out_dir):
         "# The paper's findings on the laptop study, with the scatter between windows",
         "",
         "Made by `python3 results/laptop_study/findings.py STUDY_OUT` from each case's `analysis/blocks.csv`",
-        "(`spheroflow analyze CASE --block 0.5`: four blocks of 0.5 s, t = 1 to 3 s). A claim a > b holds when",
+        f"(`spheroflow analyze CASE --block 0.5`: {window(data)}). A claim a > b holds when",
         "the block means differ by more than twice their combined standard error, does not hold when they differ",
         "the other way by as much, and is within the scatter otherwise. Orientation claims compare the shares of",
         "rods with |u_z| > 0.9 and |u_z| < 0.1 (bands of equal width in |u_z|); 7b–8c (not in the study's own",
@@ -123,6 +134,7 @@ def main(study, out_dir):
     lines += [f"| {cell(c)} | {cell(t)} | {v} |" for c, t, v in out]
     counts = {v: sum(1 for _, _, w in out if w == v) for v in ("holds", "does not hold", "within scatter", "not tested")}
     lines += ["", ", ".join(f"{k}: {n}" for k, n in counts.items())]
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
     (Path(out_dir) / "findings.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
