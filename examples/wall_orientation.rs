@@ -260,19 +260,13 @@ mod tests {
         }
     }
 
-    /// In a 0.15 × 0.045 m box two vertical rods stand 2 mm from the wall y = 0 and 3 mm above
-    /// the floor, and two horizontal ones lie in the middle: with a reach of 6 mm the first two
-    /// are near a wall (distances 2 and 3 mm), the others are not (22.5 mm from y = 0 and
-    /// 0.1 m up). So all of the near group's density is in the end bins (each rod half in each:
-    /// 0.5 / 0.05 = 10) and all of the interior's in the two bins at 0, and the end bin less the
-    /// bin at 0 is +10 near the walls and −10 in the interior.
     /// Samples every 0.01 s (1 000 steps of 1e-5 s) from 1 s to 7 s inclusive, their times the
     /// step count times the step as a run writes them: 601, as a run sampled from 1 s to its end
     /// at 7 s leaves. In 0.5 s blocks each block holds 50 of them and the sample at 7 s, alone in
     /// a thirteenth block, is left out, so there are 12. A time a rounding below a block's start
-    /// (1.5 − 1e-12) counts in the block it starts, as `analyze` counts it; one a rounding below
-    /// the window's last whole block is missing leaves that block out (4 blocks from 1 to 2.99 s,
-    /// 3 from 1 to 2.98 s).
+    /// (1.5 − 1e-12) counts in the block it starts, as `analyze` counts it, and a window one
+    /// sample short of its last block leaves that block out (samples from 1 to 2.99 s fill four
+    /// blocks, from 1 to 2.98 s three).
     #[test]
     fn blocks_are_cut_as_analyze_cuts_them() {
         let slack = 0.5e-5;
@@ -289,6 +283,12 @@ mod tests {
         assert_eq!(whole_blocks(1.0, 2.98, 0.01, 0.5), 3);
     }
 
+    /// In a 0.15 × 0.045 m box two vertical rods stand 2 mm from the wall y = 0 and 3 mm above
+    /// the floor, and two horizontal ones lie in the middle: with a reach of 6 mm the first two
+    /// are near a wall (distances 2 and 3 mm), the others are not (22.5 mm from y = 0 and
+    /// 0.1 m up). So all of the near group's density is in the end bins (each rod half in each:
+    /// 0.5 / 0.05 = 10) and all of the interior's in the two bins at 0, and the end bin less the
+    /// bin at 0 is +10 near the walls and −10 in the interior.
     #[test]
     fn rods_are_split_by_their_distance_to_the_walls() {
         let sample = Sample {
