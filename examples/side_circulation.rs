@@ -13,7 +13,8 @@
 //! from beyond `−a` to beyond `+a` or back, `a` a quarter of the root-mean-square of `A`, so that
 //! noise about zero adds none. The program prints each reversal, the mean time between them (half
 //! a period of the circulation), the bed cycle beside it (the dominant period of the bed height,
-//! as `spheroflow analyze` gives it), and the mean of `A` over consecutive blocks.
+//! as `spheroflow analyze` gives it), and the mean of `A` over consecutive blocks, cut as
+//! `analyze --block` cuts them.
 //!
 //! ```sh
 //! cargo run --release --example side_circulation -- RUN_DIR [--from T0] [--block S] [--csv FILE]
@@ -23,6 +24,7 @@
 
 use anyhow::{Context, Result, bail};
 use clap::Parser;
+use spheroflow::analysis::block_means;
 use spheroflow::analysis::time_series::{bed_height, dominant_period};
 use spheroflow::input::parse::read_scenario;
 use spheroflow::output::sample::Sample;
@@ -142,12 +144,13 @@ fn main() -> Result<()> {
         Ok(cycle) => println!("bed cycle (dominant period of the bed height): {:.3} s", cycle.period),
         Err(reason) => println!("bed cycle: none ({reason})"),
     }
-    let blocks = ((t1 - t0) / options.block + 1e-9).floor() as usize;
-    let means: Vec<String> = (0..blocks)
-        .map(|k| {
-            let (lo, hi) = (t0 + k as f64 * options.block, t0 + (k + 1) as f64 * options.block);
-            let inside: Vec<f64> = asymmetry.iter().filter(|(t, _)| *t >= lo && *t < hi).map(|&(_, a)| a).collect();
-            format!("{:+.2}", inside.iter().sum::<f64>() / inside.len().max(1) as f64)
+    let sampled: Vec<f64> = asymmetry.iter().map(|&(t, _)| t).collect();
+    let slack = 0.5 * reader.header().time_step;
+    let means: Vec<String> = block_means::block_ranges(&sampled, reader.header().interval, slack, options.block)
+        .into_iter()
+        .map(|block| {
+            let inside = &asymmetry[block];
+            format!("{:+.2}", inside.iter().map(|&(_, a)| a).sum::<f64>() / inside.len().max(1) as f64)
         })
         .collect();
     println!("mean A over blocks of {} s: {}", options.block, means.join(" "));

@@ -11,9 +11,8 @@
 //! `|u_z| > 0.9` and `< 0.1`.
 //!
 //! With `--block S` it also judges finding 10 against the scatter: the window `[T0, T1)` is cut
-//! into blocks of `S` seconds as `analyze --block` cuts it (block `k` holds the samples at
-//! `t_0 + k S ≤ t < t_0 + (k + 1) S`, `t_0` the window's first sample; a last block the samples do
-//! not fill is left out), and for each group the difference `f_p(end bin) − f_p(bin at 0)`
+//! into blocks of `S` seconds as `analyze --block` cuts it ([`block_means::block_ranges`]: a
+//! last block the samples do not fill is left out), and for each group the difference `f_p(end bin) − f_p(bin at 0)`
 //! of every block is given, with their mean and its standard error `s/√n`
 //! ([`block_means::mean_and_error`]) and the lag-1 correlation of the blocks' values
 //! ([`block_means::lag_one_correlation`]; above `2/√n` the blocks are not independent and the
@@ -114,18 +113,6 @@ fn describe(name: &str, group: &OrientationDistribution, all: u64) -> String {
     )
 }
 
-/// Block of the sample at `time` among blocks of `block` seconds from `start`: a sample within
-/// `slack` (half a time step) of a block's start counts in that block, as `analyze` counts it.
-fn block_index(time: f64, start: f64, block: f64, slack: f64) -> usize {
-    ((time - start + slack) / block).floor() as usize
-}
-
-/// Blocks of `block` seconds that samples every `interval` from `first` to `last` fill, as
-/// `analyze --block` counts them: each sample stands for the interval after it.
-fn whole_blocks(first: f64, last: f64, interval: f64, block: f64) -> usize {
-    ((last - first + interval) / block + 1e-9).floor() as usize
-}
-
 /// The command line.
 #[derive(Parser)]
 #[command(about = "f_p(u_z) of a run's rods near the walls and in the interior (issue 15, finding 10)")]
@@ -188,33 +175,36 @@ fn main() -> Result<()> {
     let mut blocks: Vec<Split> = Vec::new();
     let mut samples = 0;
     let (from, to) = options.window();
-    let slack = 0.5 * reader.header().time_step;
-    let (mut start, mut last) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-    for sample in reader.samples(0..reader.times().len())? {
-        let sample = sample?;
-        if sample.time >= from && sample.time < to {
-            split.add(&sample, width, depth, reach);
-            samples += 1;
-            last = sample.time;
-            if start == f64::NEG_INFINITY {
-                start = sample.time;
-            }
-            if let Some(block) = options.block {
-                let k = block_index(sample.time, start, block, slack);
-                blocks.resize_with(blocks.len().max(k + 1), Split::new);
-                blocks[k].add(&sample, width, depth, reach);
-            }
+    let times = reader.times();
+    let window = times.partition_point(|&t| t < from)..times.partition_point(|&t| t < to);
+    // The block of each sample of the window, `None` past the last whole block.
+    let mut block_of = vec![None; window.len()];
+    if let Some(block) = options.block {
+        let slack = 0.5 * reader.header().time_step;
+        for (k, range) in block_means::block_ranges(&times[window.clone()], reader.header().interval, slack, block)
+            .into_iter()
+            .enumerate()
+        {
+            block_of[range].fill(Some(k));
+            blocks.push(Split::new());
         }
     }
-    if let Some(block) = options.block {
-        blocks.truncate(whole_blocks(start, last, reader.header().interval, block));
+    for (sample, block) in reader.samples(window.clone())?.zip(&block_of) {
+        let sample = sample?;
+        split.add(&sample, width, depth, reach);
+        samples += 1;
+        if let Some(k) = block {
+            blocks[*k].add(&sample, width, depth, reach);
+        }
     }
     let all = split.near.particles() + split.interior.particles();
     if all == 0 {
         bail!("no particle-samples from t = {from} s");
     }
     println!(
-        "{samples} samples from t = {start:.3} s to {last:.3} s; near a wall: centre closer than {reach} m to a side wall or the floor"
+        "{samples} samples from t = {:.3} s to {:.3} s; near a wall: centre closer than {reach} m to a side wall or the floor",
+        times[window.start],
+        times[window.end - 1]
     );
     println!("{}", describe("near a wall", &split.near, all));
     println!("{}", describe("interior", &split.interior, all));
@@ -223,7 +213,7 @@ fn main() -> Result<()> {
             .iter()
             .filter(|b| b.near.particles() > 0 && b.interior.particles() > 0)
             .collect();
-        println!("blocks of {block} s from t = {start} s:");
+        println!("blocks of {block} s from t = {} s:", times[window.start]);
         let near: Vec<f64> = filled.iter().map(|b| along_less_across(&b.near)).collect();
         let interior: Vec<f64> = filled.iter().map(|b| along_less_across(&b.interior)).collect();
         println!("{}", describe_blocks("near a wall", &near));
@@ -258,29 +248,6 @@ mod tests {
             velocity: Vec3::ZERO,
             angular_momentum: Vec3::ZERO,
         }
-    }
-
-    /// Samples every 0.01 s (1 000 steps of 1e-5 s) from 1 s to 7 s inclusive, their times the
-    /// step count times the step as a run writes them: 601, as a run sampled from 1 s to its end
-    /// at 7 s leaves. In 0.5 s blocks each block holds 50 of them and the sample at 7 s, alone in
-    /// a thirteenth block, is left out, so there are 12. A time a rounding below a block's start
-    /// (1.5 − 1e-12) counts in the block it starts, as `analyze` counts it, and a window one
-    /// sample short of its last block leaves that block out (samples from 1 to 2.99 s fill four
-    /// blocks, from 1 to 2.98 s three).
-    #[test]
-    fn blocks_are_cut_as_analyze_cuts_them() {
-        let slack = 0.5e-5;
-        let times: Vec<f64> = (0..=600).map(|i| (100_000 + 1_000 * i) as f64 * 1e-5).collect();
-        assert_eq!(whole_blocks(times[0], times[600], 0.01, 0.5), 12);
-        let mut counts = [0; 13];
-        for t in &times {
-            counts[block_index(*t, times[0], 0.5, slack)] += 1;
-        }
-        assert_eq!(&counts[..12], &[50; 12]);
-        assert_eq!(counts[12], 1);
-        assert_eq!(block_index(1.5 - 1e-12, 1.0, 0.5, slack), 1);
-        assert_eq!(whole_blocks(1.0, 2.99, 0.01, 0.5), 4);
-        assert_eq!(whole_blocks(1.0, 2.98, 0.01, 0.5), 3);
     }
 
     /// In a 0.15 × 0.045 m box two vertical rods stand 2 mm from the wall y = 0 and 3 mm above

@@ -11,6 +11,7 @@
 use super::run_analysis::{RunSummary, SUMMARY_HEADER};
 use super::{AnalysisError, csv_number, write_text};
 use std::fmt::Write as _;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 /// The summaries of consecutive blocks of one run.
@@ -30,6 +31,24 @@ fn quantities(s: &RunSummary) -> [(&'static str, &'static str, f64); 6] {
         ("|u_z| < 0.1", "", s.fraction_across),
         ("⟨|I ω|⟩", "kg m²/s", s.mean_angular_momentum),
     ]
+}
+
+/// The samples of each whole block of `block` seconds of the sample times `times` (increasing,
+/// one every `interval`): block `k` holds the samples at `t_0 + k block ≤ t < t_0 + (k + 1) block`,
+/// `t_0 = times[0]`, each boundary taken `slack` (half a time step) early so that a time a
+/// rounding below it counts in the block it starts; a last block the samples do not fill (each
+/// sample standing for the `interval` after it) is left out. Ranges index `times`.
+pub fn block_ranges(times: &[f64], interval: f64, slack: f64, block: f64) -> Vec<Range<usize>> {
+    let (Some(&first), Some(&last)) = (times.first(), times.last()) else {
+        return Vec::new();
+    };
+    let whole = ((last - first + interval) / block + 1e-9).floor() as usize;
+    (0..whole)
+        .map(|k| {
+            let (t0, t1) = (first + k as f64 * block, first + (k + 1) as f64 * block);
+            times.partition_point(|&t| t < t0 - slack)..times.partition_point(|&t| t < t1 - slack)
+        })
+        .collect()
 }
 
 /// Mean and standard deviation `s` of `values` (the deviation with `n − 1`; NaN below two values).
@@ -149,6 +168,28 @@ impl BlockSummaries {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Samples every 0.01 s (1 000 steps of 1e-5 s) from 1 s to 7 s inclusive, their times the
+    /// step count times the step as a run writes them: 601, as a run sampled from 1 s to its end
+    /// at 7 s leaves. In 0.5 s blocks each block holds 50 of them and the sample at 7 s, alone in
+    /// a thirteenth block, is left out, so there are 12. A time a rounding below a block's start
+    /// (1.5 − 1e-12) counts in the block it starts, and a window one sample short of its last
+    /// block leaves that block out (samples from 1 to 2.99 s fill four blocks, from 1 to 2.98 s
+    /// three).
+    #[test]
+    fn blocks_are_whole_and_start_half_a_step_early() {
+        let slack = 0.5e-5;
+        let times: Vec<f64> = (0..=600).map(|i| (100_000 + 1_000 * i) as f64 * 1e-5).collect();
+        let ranges = block_ranges(&times, 0.01, slack, 0.5);
+        assert_eq!(ranges.len(), 12);
+        assert!(ranges.iter().enumerate().all(|(k, r)| *r == (50 * k..50 * (k + 1))), "{ranges:?}");
+        let rounded = [1.0, 1.49, 1.5 - 1e-12, 1.51, 1.99];
+        assert_eq!(block_ranges(&rounded, 0.01, slack, 0.5), vec![0..2, 2..5]);
+        let upto = |last: f64| -> Vec<f64> { (0..).map(|i| 1.0 + i as f64 * 0.01).take_while(|t| *t <= last + 1e-9).collect() };
+        assert_eq!(block_ranges(&upto(2.99), 0.01, slack, 0.5).len(), 4);
+        assert_eq!(block_ranges(&upto(2.98), 0.01, slack, 0.5).len(), 3);
+        assert!(block_ranges(&[], 0.01, slack, 0.5).is_empty());
+    }
 
     /// The spread uses `n − 1`: the values 1, 2, 3 have mean 2 and standard deviation 1.
     #[test]

@@ -7,7 +7,7 @@
 //! same code a run with sampling runs as it goes, so both give the same files.
 
 use crate::analysis::AnalysisError;
-use crate::analysis::block_means::BlockSummaries;
+use crate::analysis::block_means::{self, BlockSummaries};
 use crate::analysis::grid::AnalysisGrid;
 use crate::analysis::run_analysis::{AnalysisOptions, RunAnalysis};
 use crate::input::error::ScenarioError;
@@ -237,10 +237,8 @@ pub fn block_summaries(run_dir: &Path, from: Option<f64>, block: f64) -> Result<
     blocks_of(run_dir, None, &reader, range, block)
 }
 
-/// The analyses of each whole block of `block` seconds of the samples `range` (block `k` holds
-/// the samples at `t_0 + k block ≤ t < t_0 + (k + 1) block`, `t_0` the first sample's time; a
-/// last block the samples do not fill is left out) ([`BlockSummaries`]); at least two blocks are
-/// needed.
+/// The analyses of each whole block of `block` seconds of the samples `range`, cut by
+/// [`block_means::block_ranges`] ([`BlockSummaries`]); at least two blocks are needed.
 fn blocks_of(
     run_dir: &Path,
     cell_size: Option<f64>,
@@ -251,20 +249,18 @@ fn blocks_of(
     let times = &reader.times()[range.clone()];
     let (first, last) = (times[0], times[times.len() - 1]);
     let interval = reader.header().interval;
-    let slack = 0.5 * reader.header().time_step;
-    let whole = ((last - first + interval) / block + 1e-9).floor() as usize;
-    if whole < 2 {
+    let ranges = block_means::block_ranges(times, interval, 0.5 * reader.header().time_step, block);
+    if ranges.len() < 2 {
         return Err(AnalyzeError::TooFewBlocks {
             block,
             span: last - first + interval,
         });
     }
-    let mut blocks = Vec::with_capacity(whole);
-    for k in 0..whole {
+    let mut blocks = Vec::with_capacity(ranges.len());
+    for (k, samples) in ranges.into_iter().enumerate() {
         let (t0, t1) = (first + k as f64 * block, first + (k + 1) as f64 * block);
-        let start = range.start + times.partition_point(|&t| t < t0 - slack);
-        let end = range.start + times.partition_point(|&t| t < t1 - slack);
-        let (analysis, failure) = analysis_of(run_dir, cell_size, reader, start..end)?;
+        let samples = range.start + samples.start..range.start + samples.end;
+        let (analysis, failure) = analysis_of(run_dir, cell_size, reader, samples)?;
         if let Some(e) = failure {
             return Err(e.into());
         }
